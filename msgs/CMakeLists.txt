@@ -9,6 +9,7 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PrimitiveParameters.msg"
   "msg/StrikeResult.msg"
+  "msg/DecisionRequest.msg"
   "msg/EpisodeResult.msg"
   "msg/LearnerStatus.msg"
   "msg/ExecutorStatus.msg"

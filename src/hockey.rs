@@ -20,12 +20,6 @@ use simulator::{
     Demonstration, HockeyWorld, JOINT_COUNT, JointTrajectory, RobotModel, SimulatorConfig,
 };
 
-/// The arm, stick and scene.
-pub const EMBEDDED_URDF: &str = include_str!("../urdf/lwr4plus_hockey.urdf");
-/// The simulator's parameters (ROS 2 parameter YAML of the `simulator` node).
-pub const EMBEDDED_SIMULATOR_PARAMS: &str = include_str!("../params/simulator.yaml");
-/// The kinesthetic demonstration of a hitting motion.
-pub const EMBEDDED_DEMONSTRATION: &str = include_str!("../params/demonstration.csv");
 
 /// Parameters per strike: 7 goal positions then 7 goal velocities.
 pub const OMEGA_LEN: usize = 2 * JOINT_COUNT;
@@ -94,9 +88,9 @@ impl HockeyTask {
     /// The task on the embedded URDF, parameters and demonstration.
     pub fn embedded() -> Result<Self> {
         Self::new(
-            EMBEDDED_URDF,
-            EMBEDDED_SIMULATOR_PARAMS,
-            EMBEDDED_DEMONSTRATION,
+            simulator::assets::URDF,
+            simulator::assets::SIMULATOR_PARAMS,
+            simulator::assets::DEMONSTRATION,
         )
     }
 

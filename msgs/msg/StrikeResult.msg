@@ -15,6 +15,9 @@ float64 reward
 geometry_msgs/Point target_final
 # Position of the control puck at rest after the strike [m], in header.frame_id.
 geometry_msgs/Point control_final
+# False once the target puck has left the play area (target_final is where it crossed the
+# border): it is out of play for the rest of the episode and scores no zone reward.
+bool target_in_play
 # True if the strike ran as planned; false if it failed (then the values above may be partial).
 bool valid
 # Why the strike failed: empty if and only if valid is true.

@@ -32,6 +32,24 @@ pub struct PrimitiveParameters {
     pub duration: f64,
 }
 
+/// `hockey_msgs/msg/DecisionRequest` (`msg/DecisionRequest.msg`): the episode manager asks the
+/// learner for the primitive of step `k` in state `s_k`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DecisionRequest {
+    /// `stamp`: when the state was observed; `frame_id`: the frame of the state.
+    pub header: Header,
+    /// Episode counter, from 0.
+    pub episode: u64,
+    /// Decision step `k`: the 0-based strike index.
+    pub step: u32,
+    /// The state `s_k`.
+    pub state: Vec<f64>,
+    /// Valid episode results published before this request: the learner answers once it has
+    /// recorded that many.
+    pub episodes_recorded: u64,
+}
+
 /// `hockey_msgs/msg/StrikeResult` (`msg/StrikeResult.msg`): the outcome of one strike.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -50,6 +68,8 @@ pub struct StrikeResult {
     pub target_final: Point,
     /// Control puck at rest after the strike (m).
     pub control_final: Point,
+    /// False once the target puck has left the play area (it then scores no zone reward).
+    pub target_in_play: bool,
     /// True if the strike ran as planned.
     pub valid: bool,
     /// Why the strike failed; empty exactly when `valid`.
@@ -174,6 +194,18 @@ impl Validate for PrimitiveParameters {
     }
 }
 
+impl Validate for DecisionRequest {
+    /// A non-empty, finite state.
+    fn validate(&self) -> Result<(), ValidationError> {
+        if self.state.is_empty() {
+            return Err(ValidationError::Empty {
+                field: "state".into(),
+            });
+        }
+        finite("state", &self.state)
+    }
+}
+
 impl Validate for StrikeResult {
     /// Finite numbers, `min_distance` >= 0, failure reason empty exactly when valid.
     fn validate(&self) -> Result<(), ValidationError> {
@@ -241,11 +273,20 @@ ros_message!(
     [Header]
 );
 ros_message!(
+    DecisionRequest,
+    "hockey_msgs",
+    "msg",
+    "DecisionRequest",
+    "RIHS01_14e9cd2a608aace224aa31142be2894e39160206ebcfef20b61006563def92c2",
+    include_str!("../msg/DecisionRequest.msg"),
+    [Header]
+);
+ros_message!(
     StrikeResult,
     "hockey_msgs",
     "msg",
     "StrikeResult",
-    "RIHS01_560ae69208fff4254924643995ec89c344e86a6c1d2690049cb0a9478c542fbc",
+    "RIHS01_e308eb319598c1c7f4139fac81cd42c7f76e45353ab0e96a83b60f0baa393dc0",
     include_str!("../msg/StrikeResult.msg"),
     [Header, Point]
 );

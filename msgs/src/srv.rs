@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::builtin_interfaces::Time;
 use crate::geometry_msgs::Point;
 use crate::validate::finite;
 use crate::{Validate, ValidationError, ros_service};
@@ -21,6 +22,10 @@ pub struct ResetPuckRequest {
     pub x: f64,
     /// Requested y of the target puck (m), world frame (robot base), when `sample` is false.
     pub y: f64,
+    /// Seed of the draw when `sample` is true: the same seed gives the same position.
+    pub seed: u64,
+    /// Episode counter the simulator labels the following strikes' results with.
+    pub episode: u64,
 }
 
 /// `hockey_msgs/srv/ResetPuck_Response`.
@@ -33,6 +38,8 @@ pub struct ResetPuckResponse {
     pub message: String,
     /// Where the target puck is after the reset (m), world frame.
     pub position: Point,
+    /// When the puck was at rest in place (simulation time under `use_sim_time`).
+    pub stamp: Time,
 }
 
 impl Validate for ResetPuckRequest {
@@ -53,6 +60,6 @@ ros_service!(
     "hockey_msgs",
     "ResetPuck",
     include_str!("../srv/ResetPuck.srv"),
-    request: "RIHS01_015a86489d8059a1346344a239556190512be321597d26c2fa3f34749574d900" [],
-    response: "RIHS01_7a703f403b2b60314c351eaf62a6ba2a1d24b8989dd4adfdb4ca6bd365ab8be0" [Point]
+    request: "RIHS01_f7556037e98e38742c8f42d00cf6484c4209f217ac098fe69b8d7cf79be3cc58" [],
+    response: "RIHS01_eda24f180c96a616331e9601f15c5d7dae5aabbb362415240dd5759343bf7ee7" [Point, Time]
 );

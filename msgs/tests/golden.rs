@@ -14,7 +14,8 @@ use std::sync::OnceLock;
 use hockey_msgs::builtin_interfaces::{Duration, Time};
 use hockey_msgs::geometry_msgs::{Point, PointStamped, Pose, Quaternion, Vector3};
 use hockey_msgs::msg::{
-    EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters, StrikeResult,
+    DecisionRequest, EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters,
+    StrikeResult,
 };
 use hockey_msgs::rosgraph_msgs::Clock;
 use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState, RegionOfInterest};
@@ -151,6 +152,7 @@ golden! {
     set_bool_response: SetBoolResponse,
     primitive_parameters: PrimitiveParameters,
     strike_result: StrikeResult,
+    decision_request: DecisionRequest,
     episode_result: EpisodeResult,
     learner_status: LearnerStatus,
     executor_status: ExecutorStatus,

@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use hockey_msgs::msg::{
-    EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters, StrikeResult,
+    DecisionRequest, EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters,
+    StrikeResult,
 };
 use hockey_msgs::srv::ResetPuck;
 use hockey_msgs::{RosMessage, RosService};
@@ -35,6 +36,7 @@ fn every_interface_file_is_generated_and_has_a_rust_type() {
     let mut rust: Vec<String> = [
         PrimitiveParameters::NAME,
         StrikeResult::NAME,
+        DecisionRequest::NAME,
         EpisodeResult::NAME,
         LearnerStatus::NAME,
         ExecutorStatus::NAME,

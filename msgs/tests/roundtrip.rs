@@ -11,7 +11,8 @@ use std::fmt::Debug;
 use hockey_msgs::builtin_interfaces::{Duration, Time};
 use hockey_msgs::geometry_msgs::{Point, PointStamped, Pose, Quaternion, Vector3};
 use hockey_msgs::msg::{
-    EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters, StrikeResult,
+    DecisionRequest, EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters,
+    StrikeResult,
 };
 use hockey_msgs::rosgraph_msgs::Clock;
 use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState, RegionOfInterest};
@@ -273,7 +274,7 @@ fn primitive_parameters() -> impl Strategy<Value = PrimitiveParameters> {
 
 fn strike_result() -> impl Strategy<Value = StrikeResult> {
     let ids = (any::<u64>(), any::<u32>());
-    let outcome = (any::<bool>(), text());
+    let outcome = (any::<bool>(), any::<bool>(), text());
     (header(), ids, float(), float(), point(), point(), outcome).prop_map(
         |(header, (episode, step), min_distance, reward, target_final, control_final, outcome)| {
             StrikeResult {
@@ -284,8 +285,9 @@ fn strike_result() -> impl Strategy<Value = StrikeResult> {
                 reward,
                 target_final,
                 control_final,
-                valid: outcome.0,
-                failure_reason: outcome.1,
+                target_in_play: outcome.0,
+                valid: outcome.1,
+                failure_reason: outcome.2,
             }
         },
     )
@@ -364,15 +366,38 @@ fn executor_status() -> impl Strategy<Value = ExecutorStatus> {
     )
 }
 
+fn decision_request() -> impl Strategy<Value = DecisionRequest> {
+    (header(), any::<u64>(), any::<u32>(), floats(), any::<u64>()).prop_map(
+        |(header, episode, step, state, episodes_recorded)| DecisionRequest {
+            header,
+            episode,
+            step,
+            state,
+            episodes_recorded,
+        },
+    )
+}
+
 fn reset_puck_request() -> impl Strategy<Value = ResetPuckRequest> {
-    (any::<bool>(), float(), float()).prop_map(|(sample, x, y)| ResetPuckRequest { sample, x, y })
+    (any::<bool>(), float(), float(), any::<u64>(), any::<u64>()).prop_map(
+        |(sample, x, y, seed, episode)| ResetPuckRequest {
+            sample,
+            x,
+            y,
+            seed,
+            episode,
+        },
+    )
 }
 
 fn reset_puck_response() -> impl Strategy<Value = ResetPuckResponse> {
-    (any::<bool>(), text(), point()).prop_map(|(success, message, position)| ResetPuckResponse {
-        success,
-        message,
-        position,
+    (any::<bool>(), text(), point(), time()).prop_map(|(success, message, position, stamp)| {
+        ResetPuckResponse {
+            success,
+            message,
+            position,
+            stamp,
+        }
     })
 }
 
@@ -432,6 +457,7 @@ properties! {
     set_bool_response: SetBoolResponse = set_bool_response();
     primitive_parameters: PrimitiveParameters = primitive_parameters();
     strike_result: StrikeResult = strike_result();
+    decision_request: DecisionRequest = decision_request();
     episode_result: EpisodeResult = episode_result();
     learner_status: LearnerStatus = learner_status();
     executor_status: ExecutorStatus = executor_status();

@@ -11,7 +11,8 @@
 //! | arm driver topic (`/joint_trajectory_controller/joint_trajectory`) | [`reliable`]`(10)` | what joint_trajectory_controller subscribes with; never transient-local on a motion command: a restarted controller would replay a stale trajectory. Wait until the controller has matched before the first send |
 //! | `depth/image_raw`, `depth/camera_info`, ground-truth puck poses | [`sensor_data()`] | high-rate streams: a late frame is worthless, so no retransmission; matches best-effort and reliable drivers |
 //! | puck state from the tracker | [`reliable`]`(10)` | the episode loop decides on it (at rest, zone): no sample may be dropped |
-//! | primitive parameters, strike and episode results, reset requests, node status | [`commands()`] | one message per decision; the first volatile sample after matching was seen lost with ros2-client (ros2-notes), transient-local re-sends the last one to a reader that matches late. Use it on both sides, and carry the step/episode index so a repeat is recognisable |
+//! | strike and episode results, learner and executor status | [`results()`] | like commands, but a burst must not overwrite a result the reader has not taken yet, and a late reader gets the recent history |
+//! | primitive parameters, decision requests, safety stop, node status | [`commands()`] | one message per decision; the first volatile sample after matching was seen lost with ros2-client (ros2-notes), transient-local re-sends the last one to a reader that matches late. Use it on both sides, and carry the step/episode index so a repeat is recognisable |
 
 use ros2_client::QosProfile;
 use ros2_client::qos::{Durability, History};
@@ -31,6 +32,13 @@ pub const fn reliable(depth: usize) -> QosProfile {
 /// it matches after the sample was written.
 pub const fn commands() -> QosProfile {
     reliable(1).durability(Durability::TransientLocal)
+}
+
+/// Reliable, transient-local, keep-last 100: per-episode results and statuses. A reader that
+/// matches late (a restarted learner, a recorder) still gets the recent history, and a burst of
+/// results is not overwritten before the reader takes it.
+pub const fn results() -> QosProfile {
+    reliable(100).durability(Durability::TransientLocal)
 }
 
 /// Best-effort, volatile, keep-last 1: rclcpp's `ClockQoS`, for `/clock`.
@@ -63,6 +71,9 @@ mod tests {
         assert!(matches!(c.reliability, Reliability::Reliable { .. }));
         assert_eq!(c.durability, Durability::TransientLocal);
         assert_eq!(c.history, History::KeepLast { depth: 1 });
+        let h = results();
+        assert_eq!(h.durability, Durability::TransientLocal);
+        assert_eq!(h.history, History::KeepLast { depth: 100 });
         let k = clock();
         assert_eq!(k.reliability, Reliability::BestEffort);
         assert_eq!(k.history, History::KeepLast { depth: 1 });

@@ -41,6 +41,7 @@
 //! better.
 
 pub mod arm;
+pub mod assets;
 pub mod camera;
 pub mod config;
 pub mod demonstration;
