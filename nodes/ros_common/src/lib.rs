@@ -8,7 +8,8 @@
 //! - [`qos`]: the project's QoS profiles and which topic uses which;
 //! - [`clock`]: the [`Clock`] that node logic takes (wall clock, or `/clock` under
 //!   `use_sim_time`);
-//! - [`RosNode`]: the DDS side, a node on its own context with a spinner on tokio.
+//! - [`RosNode`]: the DDS side, a node on its own context with a spinner on tokio;
+//! - [`node_main`]: a node binary's `main` (arguments, logger, runtime, exit code).
 //!
 //! Everything but [`RosNode`] and [`shutdown_signal`] is pure and opens no DDS participant.
 //!
@@ -41,6 +42,7 @@
 pub mod args;
 pub mod clock;
 mod error;
+mod main_support;
 pub mod names;
 mod network;
 mod node;
@@ -50,6 +52,7 @@ pub mod qos;
 pub use args::RosArgs;
 pub use clock::{Clock, SimClock, WallClock};
 pub use error::{Error, Result};
+pub use main_support::node_main;
 pub use names::NameResolver;
 pub use network::{assert_loopback_only_network, network_interfaces};
 pub use node::{
