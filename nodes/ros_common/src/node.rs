@@ -24,7 +24,7 @@ use crate::args::RosArgs;
 use crate::clock::{Clock, SimClock, WallClock};
 use crate::error::{Error, Result};
 use crate::names::NameResolver;
-use crate::params::{NodeParams, ParamValue};
+use crate::params::{NodeParams, ParamFile, ParamValue};
 use crate::qos;
 
 /// Highest DDS domain: the RTPS ports (7400 + 250 * id + offsets) must fit in 16 bits.
@@ -149,9 +149,18 @@ pub struct RosNodeBuilder {
     namespace: String,
     args: RosArgs,
     domain_id: Option<u16>,
+    defaults: Vec<ParamFile>,
 }
 
 impl RosNodeBuilder {
+    /// A parameter file compiled into the node (e.g. with `include_str!`), read before every
+    /// `--params-file`, so that the node runs without one and a file or `-p` overrides single
+    /// keys. `label` names it in messages (e.g. `embedded params/simulator.yaml`).
+    pub fn defaults(mut self, label: &str, text: &str) -> Result<Self> {
+        self.defaults.push(ParamFile::parse(label, text)?);
+        Ok(self)
+    }
+
     /// The namespace as written in code (default `/`); `-r __ns:=` overrides it.
     pub fn namespace(mut self, namespace: &str) -> Self {
         self.namespace = namespace.to_owned();
@@ -178,7 +187,7 @@ impl RosNodeBuilder {
             .map_err(|_| Error::NoRuntime("RosNode::build"))?;
         let names = NameResolver::new(&self.name, &self.namespace, &self.args)?;
         let fqn = names.fully_qualified_name();
-        let params = NodeParams::load(&fqn, &self.args)?;
+        let params = NodeParams::load(&fqn, &self.defaults, &self.args)?;
         let use_sim_time = params.use_sim_time()?;
         let domain_id = match self.domain_id {
             Some(id) if id <= MAX_DOMAIN_ID => id,
@@ -269,6 +278,7 @@ impl RosNode {
             namespace: "/".to_owned(),
             args: RosArgs::default(),
             domain_id: None,
+            defaults: Vec::new(),
         }
     }
 

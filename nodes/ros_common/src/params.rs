@@ -302,13 +302,13 @@ impl NodeParams {
         }
     }
 
-    /// Reads the `--params-file`s of `args` and merges them with its `-p` rules for `node_fqn`.
-    pub fn load(node_fqn: &str, args: &RosArgs) -> Result<Self> {
-        let files = args
-            .params_files()
-            .iter()
-            .map(ParamFile::read)
-            .collect::<Result<Vec<_>>>()?;
+    /// Reads the `--params-file`s of `args` and merges them with its `-p` rules for `node_fqn`,
+    /// over `defaults` (files compiled into the node, lowest precedence).
+    pub fn load(node_fqn: &str, defaults: &[ParamFile], args: &RosArgs) -> Result<Self> {
+        let mut files = defaults.to_vec();
+        for path in args.params_files() {
+            files.push(ParamFile::read(path)?);
+        }
         Ok(Self::resolve(node_fqn, &files, args.params()))
     }
 
