@@ -4,7 +4,7 @@
 use crate::Algorithm;
 use crate::report::{self, Curve, mean_std};
 use anyhow::{Context, Result};
-use episode_manager::{EpisodeRecord, Task};
+use episode_manager::{EpisodeRecord, Outcome, Task};
 use indicatif::{ProgressBar, ProgressStyle};
 use learner::{Hireps, HirepsConfig, InitialPolicy};
 use std::path::Path;
@@ -36,7 +36,8 @@ pub fn learn<T: Task>(
 ) -> Result<Vec<EpisodeRecord>> {
     let mut learner = Hireps::new(config.clone(), task.shape(), initial, seed)?;
     let mut recent = Vec::new();
-    let log = episode_manager::train(task, &mut learner, seed, episodes, |task, r| {
+    let log = episode_manager::train(task, &mut learner, seed, episodes, |task, outcome| {
+        let Outcome::Valid(r) = outcome else { return };
         inspect(task, r);
         recent.push(r.sample.total_reward());
         bar.inc(1);

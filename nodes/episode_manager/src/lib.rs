@@ -24,6 +24,23 @@ pub enum EpisodeError {
         /// What went wrong.
         message: String,
     },
+    /// The policy could not answer this time (a remote learner timed out or sent garbage): the
+    /// episode is invalid, the run goes on.
+    #[error("policy at step {step}: {message}")]
+    Policy {
+        /// The decision step (0-based).
+        step: usize,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl EpisodeError {
+    /// Whether only this episode is lost (the world or a transport failed), rather than the
+    /// run (the learner refused well-formed input).
+    pub fn invalidates_episode_only(&self) -> bool {
+        matches!(self, EpisodeError::Task { .. } | EpisodeError::Policy { .. })
+    }
 }
 
 /// What executing one primitive did.
@@ -39,6 +56,9 @@ pub struct Transition {
 pub trait Task {
     /// K, the state and the parameter dimensions.
     fn shape(&self) -> ProblemShape;
+    /// Told the index of the episode that the next [`Task::reset`] starts (for labels, e.g. of
+    /// messages to a remote world); most tasks need not know.
+    fn begin_episode(&mut self, _episode: u64) {}
     /// Starts an episode and returns s_1; all randomness of the episode comes from `rng`.
     fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String>;
     /// Executes the primitive with parameters `omega` at step `k` (0-based).
@@ -47,21 +67,22 @@ pub trait Task {
     fn final_reward(&self, final_state: &[f64]) -> f64;
 }
 
-/// The decision maker of the loop.
+/// The decision maker of the loop: the learner in process, or a transport to a remote one.
 pub trait Policy {
     /// (o, omega) for step `k` in `state`.
-    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, LearnerError>;
-    /// Takes a finished episode; returns the health report when it triggered an update.
-    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, LearnerError>;
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError>;
+    /// Takes a finished episode; returns the health report when it triggered an update (a
+    /// remote learner reports its updates on its own channel and returns `None`).
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError>;
 }
 
 impl Policy for Hireps {
-    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, LearnerError> {
-        Hireps::decide(self, k, state)
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
+        Ok(Hireps::decide(self, k, state)?)
     }
 
-    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, LearnerError> {
-        Hireps::record(self, episode)
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        Ok(Hireps::record(self, episode)?)
     }
 }
 
@@ -128,6 +149,15 @@ pub struct InvalidEpisode {
     pub reason: String,
 }
 
+/// What happened to one attempted episode, as [`train`] reports it.
+#[derive(Debug, Clone, Copy)]
+pub enum Outcome<'a> {
+    /// Completed and given to the learner.
+    Valid(&'a EpisodeRecord),
+    /// Failed; not given to the learner.
+    Invalid(&'a InvalidEpisode),
+}
+
 /// What a training run produced.
 #[derive(Debug, Clone, Default)]
 pub struct TrainingLog {
@@ -139,15 +169,16 @@ pub struct TrainingLog {
 
 /// Trains until `episodes` valid episodes have been recorded, with run seed `seed`. Episode
 /// indices count every attempt, so an invalid episode's world is not replayed. `on_episode` sees
-/// the task (so callers can look at what it recorded, e.g. puck paths) and each valid record.
-/// A learner error (a malformed episode) stops the run; a task failure only invalidates its
-/// episode, until invalid episodes outnumber `episodes` (then the world is assumed broken).
+/// the task (so callers can look at what it recorded, e.g. puck paths) and each attempt's
+/// outcome. A learner error (a malformed episode) stops the run; a task or policy failure only
+/// invalidates its episode, until invalid episodes outnumber `episodes` (then the world is
+/// assumed broken).
 pub fn train<T: Task>(
     task: &mut T,
     policy: &mut dyn Policy,
     seed: u64,
     episodes: u64,
-    mut on_episode: impl FnMut(&T, &EpisodeRecord),
+    mut on_episode: impl FnMut(&T, Outcome<'_>),
 ) -> Result<TrainingLog, EpisodeError> {
     let mut log = TrainingLog {
         records: Vec::with_capacity(episodes as usize),
@@ -156,6 +187,7 @@ pub fn train<T: Task>(
     let mut episode = 0;
     while (log.records.len() as u64) < episodes {
         let mut rng = episode_rng(seed, episode);
+        task.begin_episode(episode);
         match play_episode(task, policy, &mut rng) {
             Ok(sample) => {
                 let update = policy.record(sample.clone())?;
@@ -164,14 +196,18 @@ pub fn train<T: Task>(
                     sample,
                     update,
                 };
-                on_episode(task, &record);
+                on_episode(task, Outcome::Valid(&record));
                 log.records.push(record);
             }
-            Err(EpisodeError::Task { step, message }) => {
-                let reason = format!("step {step}: {message}");
-                log.invalid.push(InvalidEpisode { episode, reason });
+            Err(e) if e.invalidates_episode_only() => {
+                let invalid = InvalidEpisode {
+                    episode,
+                    reason: e.to_string(),
+                };
+                on_episode(task, Outcome::Invalid(&invalid));
+                log.invalid.push(invalid);
                 if log.invalid.len() as u64 > episodes.max(10) {
-                    return Err(EpisodeError::Task { step, message });
+                    return Err(e);
                 }
             }
             Err(other) => return Err(other),
