@@ -30,3 +30,14 @@ uint32 solver_evaluations
 bool solver_ok
 # Human-readable note: why the update was not applied, or empty.
 string message
+# The entropy bound kappa in force per step k [nats] (K values).
+float64[] kappa
+# Exploration left per step k: the geometric mean over parameters of each option's standard
+# deviation relative to the initial one, averaged over options by the gating prior (1 at the
+# start; near 0 once the search has converged) (K values).
+float64[] exploration
+# Lagrange multiplier eta of each KL bound, per step k, then of the final state distribution
+# (on scaled rewards).
+float64[] eta
+# Lagrange multiplier xi of each entropy bound, per step k (K values).
+float64[] xi

@@ -147,6 +147,14 @@ pub struct LearnerStatus {
     pub solver_ok: bool,
     /// Why the update was not applied, or empty.
     pub message: String,
+    /// The entropy bound in force per step (nats).
+    pub kappa: Vec<f64>,
+    /// Exploration left per step (1 at the start).
+    pub exploration: Vec<f64>,
+    /// eta per step, then of the final state distribution.
+    pub eta: Vec<f64>,
+    /// xi per step.
+    pub xi: Vec<f64>,
 }
 
 /// `hockey_msgs/msg/ExecutorStatus` (`msg/ExecutorStatus.msg`): whether the DMP executor sent
@@ -304,7 +312,7 @@ ros_message!(
     "hockey_msgs",
     "msg",
     "LearnerStatus",
-    "RIHS01_1fff1d84ca30a8468e991170bb04d91d5ae90294a2c1f8e6298f22dfc7903e03",
+    "RIHS01_23822e4f87b4054f9347df3d5f84fdcafd94671b4d6c84a2224e227da6550cbf",
     include_str!("../msg/LearnerStatus.msg"),
     [Header]
 );

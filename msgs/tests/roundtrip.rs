@@ -336,22 +336,29 @@ fn learner_status() -> impl Strategy<Value = LearnerStatus> {
     );
     let health = (floats(), floats(), float(), floats(), float());
     let solver = (any::<u32>(), any::<bool>(), text());
-    (header(), counts, health, solver).prop_map(|(header, counts, health, solver)| LearnerStatus {
-        header,
-        iteration: counts.0,
-        episodes_seen: counts.1,
-        samples: counts.2,
-        mean_reward: counts.3,
-        applied: counts.4,
-        kl: health.0,
-        entropy: health.1,
-        feature_mismatch: health.2,
-        effective_sample_size: health.3,
-        dual_value: health.4,
-        solver_evaluations: solver.0,
-        solver_ok: solver.1,
-        message: solver.2,
-    })
+    let multipliers = (floats(), floats(), floats(), floats());
+    (header(), counts, health, solver, multipliers).prop_map(
+        |(header, counts, health, solver, multipliers)| LearnerStatus {
+            header,
+            iteration: counts.0,
+            episodes_seen: counts.1,
+            samples: counts.2,
+            mean_reward: counts.3,
+            applied: counts.4,
+            kl: health.0,
+            entropy: health.1,
+            feature_mismatch: health.2,
+            effective_sample_size: health.3,
+            dual_value: health.4,
+            solver_evaluations: solver.0,
+            solver_ok: solver.1,
+            message: solver.2,
+            kappa: multipliers.0,
+            exploration: multipliers.1,
+            eta: multipliers.2,
+            xi: multipliers.3,
+        },
+    )
 }
 
 fn executor_status() -> impl Strategy<Value = ExecutorStatus> {

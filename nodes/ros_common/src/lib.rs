@@ -9,9 +9,12 @@
 //! - [`clock`]: the [`Clock`] that node logic takes (wall clock, or `/clock` under
 //!   `use_sim_time`);
 //! - [`RosNode`]: the DDS side, a node on its own context with a spinner on tokio;
-//! - [`node_main`]: a node binary's `main` (arguments, logger, runtime, exit code).
+//! - [`node_main`]: a node binary's `main` (arguments, logger, runtime, exit code);
+//! - [`bag`] and [`recorder`]: ROS 2 bags (rosbag2 directory, MCAP storage) of a run, written
+//!   directly or recorded from subscriptions.
 //!
-//! Everything but [`RosNode`] and [`shutdown_signal`] is pure and opens no DDS participant.
+//! Everything but [`RosNode`], [`recorder`] and [`shutdown_signal`] is pure and opens no DDS
+//! participant.
 //!
 //! A node binary:
 //!
@@ -40,6 +43,7 @@
 //! ```
 
 pub mod args;
+pub mod bag;
 pub mod clock;
 mod error;
 mod main_support;
@@ -48,11 +52,13 @@ mod network;
 mod node;
 pub mod params;
 pub mod qos;
+pub mod recorder;
+pub mod service;
 
 pub use args::RosArgs;
 pub use clock::{Clock, SimClock, WallClock};
 pub use error::{Error, Result};
-pub use main_support::node_main;
+pub use main_support::{TaskEnd, node_main, node_main_with_args, serve};
 pub use names::NameResolver;
 pub use network::{assert_loopback_only_network, network_interfaces};
 pub use node::{

@@ -8,7 +8,11 @@ use std::future::Future;
 use std::io::Write;
 use std::process::ExitCode;
 
+use tokio::task::JoinHandle;
+
 use crate::args::RosArgs;
+use crate::error::Error;
+use crate::node::{RosNode, RosNodeBuilder};
 
 /// A stderr logger in rcutils' console format (`[LEVEL] [unix time] [target]: message`). The
 /// DDS crates (RustDDS, ros2-client) are chatty at info, so below `--log-level debug` only their
@@ -72,7 +76,28 @@ where
     Fut: Future<Output = Result<(), E>>,
     E: Display,
 {
-    let (ros_args, own_args) = match RosArgs::from_env() {
+    node_main_with_args(
+        name,
+        ours,
+        std::env::args_os().map(|a| a.to_string_lossy().into_owned()),
+        run,
+    )
+}
+
+/// [`node_main`] on explicit arguments (`argv[0]` first), for a launcher that runs a node
+/// inside its own executable (`hockey node learner --ros-args ...`).
+pub fn node_main_with_args<F, Fut, E>(
+    name: &str,
+    ours: &'static [&'static str],
+    args: impl IntoIterator<Item = String>,
+    run: F,
+) -> ExitCode
+where
+    F: FnOnce(RosArgs, Vec<String>) -> Fut,
+    Fut: Future<Output = Result<(), E>>,
+    E: Display,
+{
+    let (ros_args, own_args) = match RosArgs::parse(args) {
         Ok(parsed) => parsed,
         Err(e) => {
             eprintln!("{name}: {e}");
@@ -104,11 +129,72 @@ where
             return ExitCode::FAILURE;
         }
     };
-    match runtime.block_on(run(ros_args, own_args)) {
+    let outcome = runtime.block_on(run(ros_args, own_args));
+    // A blocking task still waiting on the network must not hold the exit up.
+    runtime.shutdown_timeout(std::time::Duration::from_secs(1));
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             log::error!("{name}: {e:#}");
             ExitCode::FAILURE
         }
     }
+}
+
+/// How a node's task ended: `()` (it only stops when told) or a `Result` (it can fail).
+pub trait TaskEnd<E> {
+    /// The node's outcome.
+    fn into_result(self) -> Result<(), E>;
+}
+
+impl<E> TaskEnd<E> for () {
+    fn into_result(self) -> Result<(), E> {
+        Ok(())
+    }
+}
+
+impl<E> TaskEnd<E> for Result<(), E> {
+    fn into_result(self) -> Result<(), E> {
+        self
+    }
+}
+
+/// The body of a node that serves until stopped: builds the node, runs `start` (which creates
+/// the endpoints and spawns the node's task), then waits for Ctrl-C, SIGTERM or the task's own
+/// end, stops the task and leaves the graph. Non-ROS arguments are an error: options go after
+/// `--ros-args`.
+pub async fn serve<T, E>(
+    builder: RosNodeBuilder,
+    own_args: &[String],
+    start: impl FnOnce(&mut RosNode) -> Result<JoinHandle<T>, E>,
+) -> Result<(), E>
+where
+    T: TaskEnd<E> + Send + 'static,
+    E: From<Error>,
+{
+    if own_args.len() > 1 {
+        return Err(Error::Config(format!(
+            "unexpected arguments {:?}: node options go after --ros-args (-p name:=value)",
+            &own_args[1..]
+        ))
+        .into());
+    }
+    let mut node = builder.build()?;
+    let mut task = start(&mut node)?;
+    let fqn = node.fully_qualified_name();
+    log::info!("{fqn}: running in domain {}", node.domain_id());
+    let outcome = tokio::select! {
+        signal = crate::shutdown_signal() => {
+            log::info!("{fqn}: {}, shutting down", signal?);
+            task.abort();
+            let _ = (&mut task).await;
+            Ok(())
+        }
+        ended = &mut task => match ended {
+            Ok(end) => end.into_result(),
+            Err(e) => Err(Error::Config(format!("{fqn}: the node's task failed: {e}")).into()),
+        },
+    };
+    node.shutdown().await;
+    outcome
 }
