@@ -130,6 +130,36 @@ pub enum SimError {
         /// Target puck y.
         y: f64,
     },
+    /// A received `trajectory_msgs/JointTrajectory` is malformed (the message names the field).
+    #[error("trajectory message: {0}")]
+    Message(#[from] hockey_msgs::ValidationError),
+    /// A trajectory message names joints the robot does not have.
+    #[error("trajectory message: unknown joint names {names:?} (the robot's joints: {known:?})")]
+    UnknownJoints {
+        /// The names not in the URDF.
+        names: Vec<String>,
+        /// The robot's joint names, in URDF order.
+        known: Vec<String>,
+    },
+    /// A trajectory message leaves out some of the robot's joints.
+    #[error("trajectory message: joints {names:?} are missing (all {expected} are required)")]
+    MissingJoints {
+        /// The robot's joints not in the message.
+        names: Vec<String>,
+        /// Number of joints of the robot.
+        expected: usize,
+    },
+    /// Some points of a trajectory message give velocities and others do not.
+    #[error(
+        "trajectory message: points[{point}].velocities is empty but points[{first}].velocities \
+         is not: give velocities for every point or for none"
+    )]
+    PartialVelocities {
+        /// A point without velocities.
+        point: usize,
+        /// A point with velocities.
+        first: usize,
+    },
     /// A demonstration CSV file is malformed.
     #[error("demonstration line {line}: {message}")]
     Demonstration {

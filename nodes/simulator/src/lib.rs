@@ -11,6 +11,8 @@
 //! - [`Demonstration`]: the recorded hitting motion `params/demonstration.csv` and its omega.
 //! - [`TrajectoryArm`]: the seam where a real arm replaces the simulator.
 //! - [`SimulatorConfig`]: every physical parameter, from `params/simulator.yaml`.
+//! - [`msg`] and [`node`]: the `simulator` ROS 2 node's message conversions and logic, still
+//!   without DDS; the DDS runner is the `ros` module (feature `ros`, the `simulator` binary).
 //!
 //! # Calibration
 //!
@@ -47,7 +49,11 @@ pub mod config;
 pub mod demonstration;
 pub mod error;
 pub mod kinematics;
+pub mod msg;
+pub mod node;
 pub mod reward;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod trajectory;
 pub mod world;
 

@@ -120,6 +120,36 @@ impl JointTrajectory {
         }
     }
 
+    /// Joint velocities at time `time` (s), rad/s: the time derivative of [`Self::position_at`]
+    /// (zero before the first and after the last point, where the position is held), so that
+    /// a published joint state agrees with the commanded motion.
+    pub fn velocity_at(&self, time: f64) -> JointVector {
+        let last = self.times.len() - 1;
+        if time <= self.times[0] || time >= self.times[last] {
+            return [0.0; JOINT_COUNT];
+        }
+        let segment = self.times.partition_point(|&stamp| stamp <= time) - 1;
+        let (t0, t1) = (self.times[segment], self.times[segment + 1]);
+        let span = t1 - t0;
+        let s = (time - t0) / span;
+        let (p0, p1) = (&self.positions[segment], &self.positions[segment + 1]);
+        match &self.velocities {
+            None => std::array::from_fn(|joint| (p1[joint] - p0[joint]) / span),
+            Some(velocities) => {
+                let (v0, v1) = (&velocities[segment], &velocities[segment + 1]);
+                let s2 = s * s;
+                // Derivatives of the Hermite basis with respect to s.
+                let d00 = 6.0 * s2 - 6.0 * s;
+                let d10 = 3.0 * s2 - 4.0 * s + 1.0;
+                let d01 = -6.0 * s2 + 6.0 * s;
+                let d11 = 3.0 * s2 - 2.0 * s;
+                std::array::from_fn(|joint| {
+                    (d00 * p0[joint] + d01 * p1[joint]) / span + d10 * v0[joint] + d11 * v1[joint]
+                })
+            }
+        }
+    }
+
     /// Checks the trajectory against the robot's URDF limits: every position within the
     /// position limits; every given velocity, and the mean speed between consecutive points,
     /// within the velocity limits.
@@ -323,5 +353,15 @@ mod tests {
         .unwrap();
         assert!((hermite.position_at(1.25)[0] - (3.0 * 0.0625 - 2.0 * 0.015625)).abs() < 1e-12);
         assert_eq!(hermite.position_at(1.5)[0], 0.5);
+        assert_eq!(linear.velocity_at(1.5)[0], 1.0);
+        assert_eq!(linear.velocity_at(0.5), [0.0; JOINT_COUNT]);
+        assert_eq!(linear.velocity_at(2.5), [0.0; JOINT_COUNT]);
+        // The smoothstep's slope is 6 s (1 - s): 1.5 at the middle.
+        assert!((hermite.velocity_at(1.5)[0] - 1.5).abs() < 1e-12);
+        // The derivative matches a central difference of the positions.
+        let h = 1e-6;
+        let numeric =
+            (hermite.position_at(1.3 + h)[0] - hermite.position_at(1.3 - h)[0]) / (2.0 * h);
+        assert!((hermite.velocity_at(1.3)[0] - numeric).abs() < 1e-6);
     }
 }
