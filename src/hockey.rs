@@ -6,9 +6,11 @@
 //! `hockey` runs from anywhere.
 
 use crate::report::StrikePaths;
-use anyhow::{Context, Result, anyhow};
-use dmp_executor::{Demonstration as DemoSamples, Dmp, DmpConfig, JointLimits, LimitMode};
+use anyhow::{Context, Result};
+use dmp_executor::msg::to_joint_trajectory;
+use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples, urdf_limits};
 use episode_manager::{Task, Transition};
+use hockey_msgs::builtin_interfaces::Time;
 use learner::{InitialPolicy, ProblemShape};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig};
 use rand::SeedableRng;
@@ -20,20 +22,10 @@ use simulator::{
     Demonstration, HockeyWorld, JOINT_COUNT, JointTrajectory, RobotModel, SimulatorConfig,
 };
 
-
 /// Parameters per strike: 7 goal positions then 7 goal velocities.
 pub const OMEGA_LEN: usize = 2 * JOINT_COUNT;
 /// Strikes per episode.
 pub const STRIKES: usize = 3;
-/// Deceleration of the follow-through that brings a strike to rest (rad/s^2 per joint).
-pub const STOP_DECELERATION: f64 = 20.0;
-/// Acceleration bound of the executor (rad/s^2 per joint).
-pub const MAX_ACCELERATION: f64 = 60.0;
-/// The executor keeps joint speeds below this fraction of the URDF limits, so that finite
-/// differences between samples stay inside them too.
-pub const VELOCITY_MARGIN: f64 = 0.97;
-/// Rate of the executed trajectory (Hz).
-pub const TRAJECTORY_RATE_HZ: f64 = 240.0;
 
 /// Where the learner's state (the target puck's position) comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -73,8 +65,8 @@ pub struct StrikeOutcome {
 /// The hockey world with its demonstration DMP.
 pub struct HockeyTask {
     world: HockeyWorld,
-    dmp: Dmp,
-    limits: JointLimits,
+    /// The dmp_executor node's planner, with its default settings.
+    planner: StrikePlanner,
     demonstration_omega: [f64; OMEGA_LEN],
     /// The strikes of the episode in progress.
     strikes: Vec<StrikeOutcome>,
@@ -102,29 +94,16 @@ impl HockeyTask {
             .context("reading the simulator parameters")?;
         let demonstration =
             Demonstration::from_csv_str(demonstration_csv).context("reading the demonstration")?;
-        let limits = JointLimits {
-            lower: robot.joint_limits().iter().map(|l| l.lower).collect(),
-            upper: robot.joint_limits().iter().map(|l| l.upper).collect(),
-            velocity: robot
-                .joint_limits()
-                .iter()
-                .map(|l| l.velocity * VELOCITY_MARGIN)
-                .collect(),
-            acceleration: vec![MAX_ACCELERATION; JOINT_COUNT],
-        };
-        let demo = demonstration.trajectory();
-        let samples = DemoSamples::new(
-            demo.times().to_vec(),
-            demo.positions().iter().flatten().copied().collect(),
-        );
-        let dmp_config = DmpConfig::new(JOINT_COUNT, demo.duration(), TRAJECTORY_RATE_HZ);
-        let imitation =
-            Dmp::imitate(dmp_config, &samples).context("imitating the demonstration")?;
+        let planner = StrikePlanner::new(
+            &PlannerSettings::default(),
+            &urdf_limits(&robot),
+            &demonstration_samples(&demonstration),
+        )
+        .context("imitating the demonstration")?;
         let world = HockeyWorld::new(config, robot).context("building the world")?;
         Ok(Self {
             world,
-            dmp: imitation.dmp,
-            limits,
+            planner,
             demonstration_omega: demonstration.omega(),
             strikes: Vec::with_capacity(STRIKES),
             physics_time: std::time::Duration::ZERO,
@@ -193,15 +172,10 @@ impl HockeyTask {
         &self.strikes
     }
 
-    /// Where learning starts: every option around the demonstration, with `position_std` rad
-    /// and `velocity_std` rad/s of exploration per joint, `copies` strikes' worth (1 for
-    /// time-indexed, 3 for episodic).
-    pub fn initial_policy(
-        &self,
-        copies: usize,
-        position_std: f64,
-        velocity_std: f64,
-    ) -> InitialPolicy {
+    /// Where learning starts, per strike: every option around the demonstration, with
+    /// `position_std` rad and `velocity_std` rad/s of exploration per joint (the episodic
+    /// baseline repeats it for each strike).
+    pub fn initial_policy(&self, position_std: f64, velocity_std: f64) -> InitialPolicy {
         let std: Vec<f64> = (0..OMEGA_LEN)
             .map(|j| {
                 if j < JOINT_COUNT {
@@ -212,39 +186,31 @@ impl HockeyTask {
             })
             .collect();
         InitialPolicy {
-            mean: self.demonstration_omega.repeat(copies),
-            std: std.repeat(copies),
+            mean: self.demonstration_omega.to_vec(),
+            std,
             // The demonstration is an informed start: options begin close to it (a full
             // standard deviation of random offset left some seeds aiming past the puck).
             option_spread: 0.3,
         }
     }
 
-    /// The joint trajectory of omega: the DMP from the rest pose to (goal, goal velocity), a stop
-    /// segment, then the joint limits (goal clamped, the motion slowed down where needed).
+    /// The joint trajectory of omega exactly as the dmp_executor node sends it (same planner,
+    /// limits clamped): the DMP from the rest pose to (goal, goal velocity), a stop segment, the
+    /// joint limits (goal clamped, the motion slowed down where needed), and the times rounded
+    /// to nanoseconds as a `JointTrajectory` message carries them. Also returns the time scale.
     pub fn strike_trajectory(&self, omega: &[f64]) -> Result<(JointTrajectory, f64)> {
-        if omega.len() != OMEGA_LEN {
-            return Err(anyhow!(
-                "omega has {} values, expected {OMEGA_LEN}",
-                omega.len()
-            ));
-        }
-        if let Some(bad) = omega.iter().find(|v| !v.is_finite()) {
-            return Err(anyhow!("omega contains a non-finite value ({bad})"));
-        }
-        let (mut goal, mut goal_velocity) =
-            (omega[..JOINT_COUNT].to_vec(), omega[JOINT_COUNT..].to_vec());
-        self.limits.clamp_goal(&mut goal, &mut goal_velocity);
         let rest = self.world.rest_positions();
-        let mut rollout = self
-            .dmp
-            .rollout(&rest, &[0.0; JOINT_COUNT], &goal, &goal_velocity)?;
-        rollout.append_stop(&[STOP_DECELERATION; JOINT_COUNT])?;
-        let (limited, report) = self.limits.enforce(&rollout, LimitMode::Clamp)?;
-        let positions: Vec<Vec<f64>> = limited.points().map(|p| p.positions.to_vec()).collect();
-        let velocities: Vec<Vec<f64>> = limited.points().map(|p| p.velocities.to_vec()).collect();
-        let trajectory =
-            JointTrajectory::new(limited.times().to_vec(), &positions, Some(&velocities))?;
+        let (limited, report) = self.planner.plan(&rest, omega, LimitMode::Clamp)?;
+        // Through the very message the executor publishes and the simulator node decodes, so
+        // that a run over DDS strikes bit for bit as this one.
+        let names: Vec<String> = self
+            .world
+            .robot()
+            .joint_names()
+            .map(str::to_owned)
+            .collect();
+        let message = to_joint_trajectory(&limited, &names, Time::default())?;
+        let trajectory = simulator::msg::trajectory_from_msg(&message, self.world.robot())?;
         Ok((trajectory, report.time_scale))
     }
 

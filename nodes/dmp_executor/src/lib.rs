@@ -84,7 +84,18 @@
 //! accelerations of all joints (the content of a ROS `JointTrajectory` point), with
 //! final-state accessors, per-joint maxima, [`Trajectory::resample`] for the arm driver's rate
 //! and [`Trajectory::append_stop`] to bring a strike that ends moving to rest.
+//!
+//! # The executor
+//!
+//! [`StrikePlanner`] is the one strike planner (demonstration DMP, joint limits, stop segment)
+//! of both the in-process run and the node; [`msg`] turns its trajectories into
+//! `trajectory_msgs/JointTrajectory` and rounds times as the wire does; [`node`] is the
+//! `dmp_executor` node's logic without DDS, and `ros` (feature `ros`) its DDS runner. Feature
+//! `assets` reads a URDF and a demonstration CSV into a planner (with the simulator crate's
+//! parsers).
 
+#[cfg(feature = "assets")]
+mod assets;
 mod basis;
 mod check;
 mod config;
@@ -92,11 +103,20 @@ mod dmp;
 mod error;
 mod imitation;
 mod limits;
+pub mod msg;
+pub mod node;
+pub mod planner;
+#[cfg(feature = "ros")]
+pub mod ros;
 mod trajectory;
+
+#[cfg(feature = "assets")]
+pub use assets::{AssetError, demonstration_samples, urdf_limits};
 
 pub use config::{DmpConfig, MAX_BASIS, MAX_JOINTS, MAX_SAMPLES};
 pub use dmp::Dmp;
 pub use error::DmpError;
 pub use imitation::{BoundaryConditions, Demonstration, Imitation};
-pub use limits::{JointLimits, LimitMode, LimitReport};
+pub use limits::{JointLimits, LimitHit, LimitMode, LimitReport};
+pub use planner::{PlannerSettings, StrikePlanner, UrdfJointLimit};
 pub use trajectory::{Trajectory, TrajectoryPoint};

@@ -30,19 +30,40 @@ pub struct JointLimits {
     pub acceleration: Vec<f64>,
 }
 
-/// What [`JointLimits::enforce`] changed.
+/// One limit that changed a value: which joint, which limit, the value before and the limit.
+/// Kept so that a node can say why it changed a motion, naming the joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitHit {
+    /// The joint index.
+    pub joint: usize,
+    /// "goal position", "goal velocity", "position", "velocity" or "acceleration".
+    pub what: &'static str,
+    /// The value before the limit was applied.
+    pub value: f64,
+    /// The limit it was brought to (the bound the value was beyond).
+    pub limit: f64,
+}
+
+/// What [`JointLimits::enforce`] (and [`JointLimits::clamp_goal`], for a planner that records
+/// it) changed.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LimitReport {
     /// The trajectory now takes this many times as long (1 = unchanged).
     pub time_scale: f64,
+    /// The velocity or acceleration peak that set `time_scale`; `None` if not slowed down.
+    pub slowed_by: Option<LimitHit>,
     /// Position values that were clamped into their range.
     pub clamped_positions: usize,
+    /// The first clamped position of each joint that had one, by joint.
+    pub position_clamps: Vec<LimitHit>,
+    /// Goal positions and velocities clamped before the rollout (empty from `enforce` itself).
+    pub clamped_goals: Vec<LimitHit>,
 }
 
 impl LimitReport {
     /// Whether anything was changed.
     pub fn changed(&self) -> bool {
-        self.time_scale > 1.0 || self.clamped_positions > 0
+        self.time_scale > 1.0 || self.clamped_positions > 0 || !self.clamped_goals.is_empty()
     }
 }
 
@@ -78,14 +99,28 @@ impl JointLimits {
     }
 
     /// Clamps a target (e.g. a DMP goal) into the position range and a goal velocity into the
-    /// velocity range.
-    pub fn clamp_goal(&self, goal: &mut [f64], goal_velocity: &mut [f64]) {
+    /// velocity range; returns what it changed, in joint order, positions first.
+    pub fn clamp_goal(&self, goal: &mut [f64], goal_velocity: &mut [f64]) -> Vec<LimitHit> {
+        let mut hits = Vec::new();
+        let mut clamp = |joint: usize, what, value: &mut f64, lo: f64, hi: f64| {
+            let inside = value.clamp(lo, hi);
+            if inside != *value {
+                hits.push(LimitHit {
+                    joint,
+                    what,
+                    value: *value,
+                    limit: inside,
+                });
+                *value = inside;
+            }
+        };
         for (j, g) in goal.iter_mut().enumerate() {
-            *g = g.clamp(self.lower[j], self.upper[j]);
+            clamp(j, "goal position", g, self.lower[j], self.upper[j]);
         }
         for (j, v) in goal_velocity.iter_mut().enumerate() {
-            *v = v.clamp(-self.velocity[j], self.velocity[j]);
+            clamp(j, "goal velocity", v, -self.velocity[j], self.velocity[j]);
         }
+        hits
     }
 
     /// Fails unless `trajectory` has as many joints as these limits.
@@ -100,7 +135,9 @@ impl JointLimits {
         for (k, point) in trajectory.points().enumerate() {
             for j in 0..self.n_joints() {
                 let p = point.positions[j];
-                let bad = if p < self.lower[j] || p > self.upper[j] {
+                // Written so that NaN fails every test.
+                let within = |value: f64, limit: f64| value.abs() <= limit * (1.0 + SLACK);
+                let bad = if !(p >= self.lower[j] && p <= self.upper[j]) {
                     Some((
                         "position",
                         p,
@@ -110,9 +147,9 @@ impl JointLimits {
                             self.upper[j]
                         },
                     ))
-                } else if point.velocities[j].abs() > self.velocity[j] * (1.0 + SLACK) {
+                } else if !within(point.velocities[j], self.velocity[j]) {
                     Some(("velocity", point.velocities[j], self.velocity[j]))
-                } else if point.accelerations[j].abs() > self.acceleration[j] * (1.0 + SLACK) {
+                } else if !within(point.accelerations[j], self.acceleration[j]) {
                     Some(("acceleration", point.accelerations[j], self.acceleration[j]))
                 } else {
                     None
@@ -143,21 +180,40 @@ impl JointLimits {
                 trajectory.clone(),
                 LimitReport {
                     time_scale: 1.0,
-                    clamped_positions: 0,
+                    ..LimitReport::default()
                 },
             ));
         }
         self.check_joint_count(trajectory)?;
         // Slowing down by s divides velocities by s and accelerations by s^2.
         let mut scale: f64 = 1.0;
+        let mut slowed_by = None;
         for point in trajectory.points() {
             for j in 0..self.n_joints() {
-                scale = scale
-                    .max(point.velocities[j].abs() / self.velocity[j])
-                    .max((point.accelerations[j].abs() / self.acceleration[j]).sqrt());
+                let (v, a) = (point.velocities[j], point.accelerations[j]);
+                for (what, needed, value, limit) in [
+                    ("velocity", v.abs() / self.velocity[j], v, self.velocity[j]),
+                    (
+                        "acceleration",
+                        (a.abs() / self.acceleration[j]).sqrt(),
+                        a,
+                        self.acceleration[j],
+                    ),
+                ] {
+                    if needed > scale {
+                        scale = needed;
+                        slowed_by = Some(LimitHit {
+                            joint: j,
+                            what,
+                            value,
+                            limit,
+                        });
+                    }
+                }
             }
         }
         let mut clamped_positions = 0;
+        let mut position_clamps: Vec<LimitHit> = Vec::new();
         let n = self.n_joints();
         let len = trajectory.n_samples() * n;
         let (mut positions, mut velocities, mut accelerations) = (
@@ -171,6 +227,14 @@ impl JointLimits {
                 let inside = p.clamp(self.lower[j], self.upper[j]);
                 if inside != p {
                     clamped_positions += 1;
+                    if !position_clamps.iter().any(|hit| hit.joint == j) {
+                        position_clamps.push(LimitHit {
+                            joint: j,
+                            what: "position",
+                            value: p,
+                            limit: inside,
+                        });
+                    }
                     positions.push(inside);
                     velocities.push(0.0);
                     accelerations.push(0.0);
@@ -187,7 +251,10 @@ impl JointLimits {
             limited,
             LimitReport {
                 time_scale: scale,
+                slowed_by,
                 clamped_positions,
+                position_clamps,
+                clamped_goals: Vec::new(),
             },
         ))
     }
@@ -232,6 +299,15 @@ mod tests {
     fn clamp_slows_down_and_clamps_into_the_limits() {
         let (limited, report) = limits().enforce(&fast(), LimitMode::Clamp).unwrap();
         assert!((report.time_scale - 2.0).abs() < 1e-12, "{report:?}");
+        let slowed_by = report.slowed_by.unwrap();
+        assert_eq!((slowed_by.joint, slowed_by.what), (0, "velocity"));
+        assert_eq!(report.position_clamps.len(), 1);
+        let clamp = report.position_clamps[0];
+        assert_eq!((clamp.joint, clamp.limit), (0, 1.0));
+        assert!(
+            (clamp.value - 1.1).abs() < 1e-12,
+            "first clamped sample at 0.8 s"
+        );
         assert_eq!(
             report.clamped_positions, 3,
             "1.1, 1.3 and 1.5 rad exceed 1.0"
@@ -243,7 +319,16 @@ mod tests {
     #[test]
     fn goals_are_clamped() {
         let (mut g, mut v) = (vec![5.0, -5.0], vec![3.0, -0.2]);
-        limits().clamp_goal(&mut g, &mut v);
+        let hits = limits().clamp_goal(&mut g, &mut v);
         assert_eq!((g, v), (vec![1.0, -2.0], vec![1.0, -0.2]));
+        let named: Vec<_> = hits.iter().map(|h| (h.joint, h.what, h.limit)).collect();
+        assert_eq!(
+            named,
+            [
+                (0, "goal position", 1.0),
+                (1, "goal position", -2.0),
+                (0, "goal velocity", 1.0)
+            ]
+        );
     }
 }

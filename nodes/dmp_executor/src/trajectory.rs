@@ -76,6 +76,15 @@ impl Trajectory {
         }
     }
 
+    /// The same samples at other `times` (e.g. rounded to whole nanoseconds, as a message
+    /// carries them): one finite time per sample, strictly increasing.
+    pub fn with_times(mut self, times: Vec<f64>) -> Result<Self, DmpError> {
+        check::finite_vector("trajectory times", &times, self.times.len())?;
+        check::sample_times("trajectory times", &times, 2)?;
+        self.times = times;
+        Ok(self)
+    }
+
     /// Number of joints.
     pub fn n_joints(&self) -> usize {
         self.n_joints

@@ -1,0 +1,76 @@
+//! A [`StrikePlanner`] from the texts of a URDF and a demonstration CSV (feature `assets`). The
+//! parsing is the simulator crate's (`RobotModel`, `Demonstration`), the project's one URDF and
+//! CSV reader; the planner itself takes plain numbers.
+
+use simulator::kinematics::DEFAULT_STICK_LINK;
+use simulator::{Demonstration as DemonstrationCsv, RobotModel, SimError};
+
+use crate::{Demonstration, DmpError, PlannerSettings, StrikePlanner, UrdfJointLimit};
+
+/// Why the planner could not be built from its files.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AssetError {
+    /// The URDF does not parse or has no usable chain to the stick.
+    #[error("robot description: {0}")]
+    Urdf(#[source] SimError),
+    /// The demonstration CSV does not parse.
+    #[error("demonstration: {0}")]
+    Demonstration(#[source] SimError),
+    /// The settings or the demonstration do not make a DMP.
+    #[error("planner: {0}")]
+    Planner(#[from] DmpError),
+}
+
+/// The URDF's actuated joints (chain order, root to the stick link `hockey_stick`) as the
+/// planner's limits.
+pub fn urdf_limits(robot: &RobotModel) -> Vec<UrdfJointLimit> {
+    robot
+        .joint_limits()
+        .iter()
+        .map(|l| UrdfJointLimit {
+            lower: l.lower,
+            upper: l.upper,
+            velocity: l.velocity,
+        })
+        .collect()
+}
+
+/// The demonstration's samples in the layout [`Demonstration`] wants (positions only).
+pub fn demonstration_samples(demonstration: &DemonstrationCsv) -> Demonstration {
+    let recorded = demonstration.trajectory();
+    Demonstration::new(
+        recorded.times().to_vec(),
+        recorded.positions().iter().flatten().copied().collect(),
+    )
+}
+
+impl StrikePlanner {
+    /// The planner of a URDF text and a demonstration CSV text (header `time_s` and one column
+    /// per joint), with the URDF's joint names in chain order (the order of omega).
+    pub fn from_texts(
+        settings: &PlannerSettings,
+        urdf: &str,
+        demonstration_csv: &str,
+    ) -> Result<(Self, Vec<String>), AssetError> {
+        let robot =
+            RobotModel::from_urdf_str(urdf, DEFAULT_STICK_LINK).map_err(AssetError::Urdf)?;
+        let demonstration =
+            DemonstrationCsv::from_csv_str(demonstration_csv).map_err(AssetError::Demonstration)?;
+        let planner = Self::new(
+            settings,
+            &urdf_limits(&robot),
+            &demonstration_samples(&demonstration),
+        )?;
+        Ok((planner, robot.joint_names().map(str::to_owned).collect()))
+    }
+
+    /// The planner of the project's embedded URDF and demonstration (`simulator::assets`).
+    pub fn embedded(settings: &PlannerSettings) -> Result<(Self, Vec<String>), AssetError> {
+        Self::from_texts(
+            settings,
+            simulator::assets::URDF,
+            simulator::assets::DEMONSTRATION,
+        )
+    }
+}

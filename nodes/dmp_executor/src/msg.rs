@@ -1,0 +1,223 @@
+//! Planned trajectories as ROS messages, and the time quantisation of the wire.
+//!
+//! A `trajectory_msgs/JointTrajectory` carries times as whole nanoseconds, and its reader (the
+//! simulator node, a joint_trajectory_controller) turns them back into seconds as
+//! `sec + nanosec * 1e-9`. So that an in-process run executes exactly what the node set
+//! executes, it runs [`round_trip_times`] of the planned trajectory: the times a reader of the
+//! message gets, bit for bit.
+
+use hockey_msgs::builtin_interfaces::{Duration, Time};
+use hockey_msgs::std_msgs::Header;
+use hockey_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use serde::{Deserialize, Serialize};
+
+use crate::{DmpError, Trajectory};
+
+/// Why a trajectory cannot become a message.
+#[derive(Clone, Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MsgError {
+    /// A time is not finite or beyond the `i32` seconds of `builtin_interfaces/Duration`.
+    #[error("time {0} s does not fit a builtin_interfaces/Duration")]
+    TimeOutOfRange(f64),
+    /// The joint names do not match the trajectory's joints.
+    #[error("{names} joint names for a trajectory of {joints} joints")]
+    JointNames {
+        /// Names given.
+        names: usize,
+        /// Joints of the trajectory.
+        joints: usize,
+    },
+    /// The rounded times do not make a trajectory (two samples in the same nanosecond).
+    #[error("rounded to nanoseconds: {0}")]
+    Trajectory(#[from] DmpError),
+}
+
+/// Seconds as a `builtin_interfaces/Duration`, rounded to the nearest nanosecond: the one
+/// conversion of a planned time to the wire.
+pub fn duration_from_secs(secs: f64) -> Result<Duration, MsgError> {
+    Duration::from_secs_f64(secs).ok_or(MsgError::TimeOutOfRange(secs))
+}
+
+/// The seconds a reader of the message gets for `secs`: [`duration_from_secs`], then
+/// `sec + nanosec * 1e-9`. Idempotent, so the message of a round-tripped trajectory carries the
+/// same durations as that of the original.
+pub fn wire_secs(secs: f64) -> Result<f64, MsgError> {
+    Ok(duration_from_secs(secs)?.as_secs_f64())
+}
+
+/// `trajectory` with every time replaced by [`wire_secs`] of it.
+pub fn round_trip_times(trajectory: Trajectory) -> Result<Trajectory, MsgError> {
+    let times = trajectory
+        .times()
+        .iter()
+        .map(|&t| wire_secs(t))
+        .collect::<Result<Vec<f64>, MsgError>>()?;
+    Ok(trajectory.with_times(times)?)
+}
+
+/// The message of `trajectory` for the joints `joint_names` (the trajectory's joint order):
+/// positions and velocities per point, accelerations and efforts empty (joint_trajectory_controller
+/// then interpolates cubically, as the simulator does), `time_from_start` by
+/// [`duration_from_secs`], and the given header stamp (zero: start on arrival).
+pub fn to_joint_trajectory(
+    trajectory: &Trajectory,
+    joint_names: &[String],
+    stamp: Time,
+) -> Result<JointTrajectory, MsgError> {
+    if joint_names.len() != trajectory.n_joints() {
+        return Err(MsgError::JointNames {
+            names: joint_names.len(),
+            joints: trajectory.n_joints(),
+        });
+    }
+    let points = trajectory
+        .points()
+        .map(|point| {
+            Ok(JointTrajectoryPoint {
+                positions: point.positions.to_vec(),
+                velocities: point.velocities.to_vec(),
+                time_from_start: duration_from_secs(point.time)?,
+                ..JointTrajectoryPoint::default()
+            })
+        })
+        .collect::<Result<Vec<_>, MsgError>>()?;
+    Ok(JointTrajectory {
+        header: header(stamp),
+        joint_names: joint_names.to_vec(),
+        points,
+    })
+}
+
+/// The trajectory without points that joint_trajectory_controller reads as "stop now and hold".
+pub fn stop_trajectory(joint_names: &[String], stamp: Time) -> JointTrajectory {
+    JointTrajectory {
+        header: header(stamp),
+        joint_names: joint_names.to_vec(),
+        points: Vec::new(),
+    }
+}
+
+fn header(stamp: Time) -> Header {
+    Header {
+        stamp,
+        frame_id: String::new(),
+    }
+}
+
+/// `std_msgs/Bool`, for `~/safety_stop`. Defined here because `hockey_msgs` has no `Bool` yet;
+/// it belongs in `hockey_msgs::std_msgs` (type hash from rosbags, Jazzy).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bool {
+    /// The value.
+    pub data: bool,
+}
+
+impl hockey_msgs::RosMessage for Bool {
+    const PACKAGE: &'static str = "std_msgs";
+    const NAME: &'static str = "Bool";
+    const ROS_TYPE: &'static str = "std_msgs/msg/Bool";
+    const DDS_TYPE: &'static str = "std_msgs::msg::dds_::Bool_";
+    const TYPE_HASH: &'static str =
+        "RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9";
+    const MSG_TEXT: &'static str = "bool data\n";
+
+    fn dependencies(_out: &mut Vec<hockey_msgs::Dependency>) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use hockey_msgs::{Validate, cdr};
+
+    use super::*;
+
+    fn trajectory() -> Trajectory {
+        let times = vec![0.0, 1.0 / 240.0, 2.0 / 240.0, 0.1 + 0.2];
+        let positions = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
+        let velocities = [1.0, -1.0, 2.0, -2.0, 3.0, -3.0, 0.0, 0.0];
+        Trajectory::new(2, times, &positions, &velocities, &[0.5; 8]).unwrap()
+    }
+
+    #[test]
+    fn times_are_rounded_to_whole_nanoseconds() {
+        assert_eq!(
+            duration_from_secs(1.0 / 240.0).unwrap(),
+            Duration {
+                sec: 0,
+                nanosec: 4_166_667
+            }
+        );
+        assert_eq!(
+            duration_from_secs(2.5).unwrap(),
+            Duration {
+                sec: 2,
+                nanosec: 500_000_000
+            }
+        );
+        assert!(matches!(
+            duration_from_secs(f64::NAN),
+            Err(MsgError::TimeOutOfRange(t)) if t.is_nan()
+        ));
+        assert!(duration_from_secs(3e9).is_err());
+        assert_eq!(wire_secs(1.0 / 240.0).unwrap(), 4_166_667.0 * 1e-9);
+    }
+
+    #[test]
+    fn the_message_carries_positions_velocities_and_rounded_times() {
+        let names = vec!["a".to_owned(), "b".to_owned()];
+        let stamp = Time { sec: 3, nanosec: 7 };
+        let message = to_joint_trajectory(&trajectory(), &names, stamp).unwrap();
+        message.validate().unwrap();
+        assert_eq!(message.header.stamp, stamp);
+        assert_eq!(message.joint_names, names);
+        assert_eq!(message.points.len(), 4);
+        let last = &message.points[3];
+        assert_eq!(last.positions, [0.7, 0.8]);
+        assert_eq!(last.velocities, [0.0, 0.0]);
+        assert!(last.accelerations.is_empty() && last.effort.is_empty());
+        assert_eq!(
+            last.time_from_start,
+            Duration {
+                sec: 0,
+                nanosec: 300_000_000
+            }
+        );
+        let e = to_joint_trajectory(&trajectory(), &names[..1], stamp).unwrap_err();
+        assert_eq!(e.to_string(), "1 joint names for a trajectory of 2 joints");
+    }
+
+    #[test]
+    fn round_tripped_times_are_what_a_reader_decodes() {
+        let names = vec!["a".to_owned(), "b".to_owned()];
+        let rounded = round_trip_times(trajectory()).unwrap();
+        let message = to_joint_trajectory(&rounded, &names, Time::default()).unwrap();
+        let original = to_joint_trajectory(&trajectory(), &names, Time::default()).unwrap();
+        assert_eq!(message, original, "rounding twice changes nothing");
+        let decoded: JointTrajectory = cdr::decode(&cdr::encode(&message).unwrap()).unwrap();
+        for (point, &t) in decoded.points.iter().zip(rounded.times()) {
+            let d = point.time_from_start;
+            // The simulator's conversion, written out.
+            assert_eq!(
+                (d.sec as f64 + d.nanosec as f64 * 1e-9).to_bits(),
+                t.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn stop_is_an_empty_trajectory_and_bool_is_std_msgs_bool() {
+        let stop = stop_trajectory(&["a".to_owned()], Time::default());
+        assert!(stop.points.is_empty());
+        stop.validate().unwrap();
+        // rosbags' CDR of std_msgs/Bool(data=True).
+        assert_eq!(
+            cdr::encode(&Bool { data: true }).unwrap(),
+            [0x00, 0x01, 0x00, 0x00, 0x01]
+        );
+        assert_eq!(
+            <Bool as hockey_msgs::RosMessage>::definition(),
+            "bool data\n"
+        );
+    }
+}

@@ -1,0 +1,445 @@
+//! The `dmp_executor` node without DDS: its parameters ([`ExecutorParams`]) and the
+//! per-message logic ([`ExecutorNode`]) that turns `hockey_msgs/PrimitiveParameters` and the
+//! latest `sensor_msgs/JointState` into a `trajectory_msgs/JointTrajectory` for the arm driver
+//! and a `hockey_msgs/ExecutorStatus`. The DDS runner (`ros` module) only moves messages, so
+//! every decision here is unit-testable.
+//!
+//! Rules (see [`ExecutorNode::on_parameters`]):
+//! - each `(episode, step)` is answered once; a repeat right after it (a transient-local replay)
+//!   is [`Response::Duplicate`] and gets no answer;
+//! - parameters are rejected (status `REJECTED`, nothing sent to the arm) while the safety stop
+//!   is engaged, when malformed (not finite, `omega` not 2 values per joint, `duration` not > 0),
+//!   when `joint_names` are not exactly the URDF's joints (any order: omega is reordered), when
+//!   `duration` is not the demonstration's, before a usable `/joint_states`, or when the limits
+//!   refuse the trajectory (`limit_mode: reject`);
+//! - otherwise the strike is planned from the measured positions at rest and sent, `ACCEPTED`
+//!   or `CLAMPED` (the reason names each joint and limit). Whatever is sent has passed
+//!   [`JointLimits::check`](crate::JointLimits::check) after its times were rounded to
+//!   nanoseconds, so nothing outside the limits reaches the arm topic.
+
+use hockey_msgs::Validate;
+use hockey_msgs::builtin_interfaces::Time;
+use hockey_msgs::msg::{ExecutorStatus, PrimitiveParameters};
+use hockey_msgs::sensor_msgs::JointState;
+use hockey_msgs::std_msgs::Header;
+use hockey_msgs::trajectory_msgs::JointTrajectory;
+use serde::Deserialize;
+
+use crate::msg::{round_trip_times, stop_trajectory, to_joint_trajectory};
+use crate::{DmpError, LimitHit, LimitMode, LimitReport, PlannerSettings, StrikePlanner};
+
+/// Parameters subscribed (commands QoS).
+pub const PARAMETERS_TOPIC: &str = "/learner/primitive_parameters";
+/// Measured joint positions (sensor_data QoS).
+pub const JOINT_STATES_TOPIC: &str = "/joint_states";
+/// `std_msgs/Bool`: true halts the arm and refuses all parameters until false (commands QoS).
+pub const SAFETY_STOP_TOPIC: &str = "~/safety_stop";
+/// The arm driver's trajectory topic (reliable(10)).
+pub const TRAJECTORY_TOPIC: &str = "/joint_trajectory_controller/joint_trajectory";
+/// `hockey_msgs/ExecutorStatus`, one per answered parameters message (results QoS).
+pub const STATUS_TOPIC: &str = "~/status";
+
+/// Largest difference between a message's `duration` and the demonstration's that still counts
+/// as the same (s): allows for a duration that went through text.
+pub const DURATION_TOLERANCE_S: f64 = 1e-6;
+
+/// The node's parameters (all optional; unknown keys are rejected by ros_common). Defaults are
+/// the constants of [`crate::planner`], as in `params/dmp_executor.yaml`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExecutorParams {
+    /// `clamp` (slow down and clamp into the limits) or `reject` (refuse a trajectory that
+    /// breaks one).
+    pub limit_mode: LimitMode,
+    /// Acceleration bound of every joint (rad/s^2).
+    pub max_acceleration_rad_per_s2: f64,
+    /// Fraction of the URDF velocity limits a trajectory may use, in (0, 1].
+    pub velocity_margin: f64,
+    /// Deceleration of the stop segment after the strike (rad/s^2).
+    pub stop_deceleration_rad_per_s2: f64,
+    /// Sampling rate of the sent trajectory (Hz).
+    pub rate_hz: f64,
+    /// URDF file with the joint limits; empty: the embedded `urdf/lwr4plus_hockey.urdf`.
+    pub robot_description_file: String,
+    /// Demonstration CSV; empty: the embedded `params/demonstration.csv`.
+    pub demonstration_file: String,
+}
+
+impl Default for ExecutorParams {
+    fn default() -> Self {
+        let settings = PlannerSettings::default();
+        Self {
+            limit_mode: LimitMode::Clamp,
+            max_acceleration_rad_per_s2: settings.max_acceleration,
+            velocity_margin: settings.velocity_margin,
+            stop_deceleration_rad_per_s2: settings.stop_deceleration,
+            rate_hz: settings.rate_hz,
+            robot_description_file: String::new(),
+            demonstration_file: String::new(),
+        }
+    }
+}
+
+impl ExecutorParams {
+    /// The planner's share of the parameters.
+    pub fn planner_settings(&self) -> PlannerSettings {
+        PlannerSettings {
+            max_acceleration: self.max_acceleration_rad_per_s2,
+            velocity_margin: self.velocity_margin,
+            stop_deceleration: self.stop_deceleration_rad_per_s2,
+            rate_hz: self.rate_hz,
+        }
+    }
+}
+
+/// Why an [`ExecutorNode`] could not be set up.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SetupError {
+    /// The joint names do not fit the planner.
+    #[error("{names} distinct joint names needed for a planner of {joints} joints")]
+    JointNames {
+        /// Distinct names given.
+        names: usize,
+        /// Joints of the planner.
+        joints: usize,
+    },
+    /// The URDF or the demonstration could not be read into a planner.
+    #[cfg(feature = "assets")]
+    #[error(transparent)]
+    Assets(#[from] crate::AssetError),
+}
+
+/// What to do with one parameters message.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Response {
+    /// This `(episode, step)` was just answered: nothing to publish (log it).
+    Duplicate {
+        /// Episode of the repeat.
+        episode: u64,
+        /// Step of the repeat.
+        step: u32,
+    },
+    /// Publish `trajectory` on the arm topic (if any), then `status`.
+    Answer {
+        /// The trajectory; `None` when rejected.
+        trajectory: Option<JointTrajectory>,
+        /// ACCEPTED, CLAMPED or REJECTED, with the reason.
+        status: ExecutorStatus,
+    },
+}
+
+/// What the node knows of the arm's positions.
+#[derive(Debug, Clone, PartialEq)]
+enum ArmState {
+    /// No `/joint_states` with our joints yet.
+    Unknown,
+    /// The latest usable positions, URDF order.
+    Known(Vec<f64>),
+    /// The latest `/joint_states` with our joints could not be used, and why.
+    Unusable(String),
+}
+
+/// The executor's logic: parameters and joint states in, trajectories and statuses out. No DDS.
+#[derive(Debug)]
+pub struct ExecutorNode {
+    planner: StrikePlanner,
+    joint_names: Vec<String>,
+    mode: LimitMode,
+    arm: ArmState,
+    last_answered: Option<(u64, u32)>,
+    safety_stop: bool,
+}
+
+impl ExecutorNode {
+    /// The node over `planner`, whose joints are named `joint_names` (URDF order, distinct).
+    pub fn new(
+        planner: StrikePlanner,
+        joint_names: Vec<String>,
+        mode: LimitMode,
+    ) -> Result<Self, SetupError> {
+        let distinct: std::collections::BTreeSet<&String> = joint_names.iter().collect();
+        if distinct.len() != planner.n_joints() || joint_names.len() != planner.n_joints() {
+            return Err(SetupError::JointNames {
+                names: distinct.len(),
+                joints: planner.n_joints(),
+            });
+        }
+        Ok(Self {
+            planner,
+            joint_names,
+            mode,
+            arm: ArmState::Unknown,
+            last_answered: None,
+            safety_stop: false,
+        })
+    }
+
+    /// The node of `params` over the texts of a URDF and a demonstration CSV.
+    #[cfg(feature = "assets")]
+    pub fn from_texts(
+        params: &ExecutorParams,
+        urdf: &str,
+        demonstration_csv: &str,
+    ) -> Result<Self, SetupError> {
+        let (planner, names) =
+            StrikePlanner::from_texts(&params.planner_settings(), urdf, demonstration_csv)?;
+        Self::new(planner, names, params.limit_mode)
+    }
+
+    /// The planner (the same one the in-process run uses).
+    pub fn planner(&self) -> &StrikePlanner {
+        &self.planner
+    }
+
+    /// The URDF's joint names, the order of every sent trajectory.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Whether the safety stop is engaged.
+    pub fn safety_stop_engaged(&self) -> bool {
+        self.safety_stop
+    }
+
+    /// Takes the positions of our joints from a `/joint_states` message (names in any order).
+    /// A message with none of our joints (another device's) is ignored. Returns a line to log
+    /// when the usability of the joint states changes, so a bad stream does not flood the log.
+    pub fn on_joint_state(&mut self, message: &JointState) -> Option<String> {
+        let next = match self.read_joint_state(message) {
+            None => return None,
+            Some(Ok(positions)) => ArmState::Known(positions),
+            Some(Err(reason)) => ArmState::Unusable(reason),
+        };
+        let news = match (&self.arm, &next) {
+            (ArmState::Known(_), ArmState::Known(_)) => None,
+            (_, ArmState::Known(_)) => Some(format!("{JOINT_STATES_TOPIC}: usable")),
+            (ArmState::Unusable(old), ArmState::Unusable(new)) if old == new => None,
+            (_, ArmState::Unusable(reason)) => Some(reason.clone()),
+            (_, ArmState::Unknown) => None,
+        };
+        self.arm = next;
+        news
+    }
+
+    /// Our joints' positions in URDF order; `None` if the message has none of our joints.
+    fn read_joint_state(&self, message: &JointState) -> Option<Result<Vec<f64>, String>> {
+        let indices: Vec<Option<usize>> = self
+            .joint_names
+            .iter()
+            .map(|joint| message.name.iter().position(|name| name == joint))
+            .collect();
+        if indices.iter().all(Option::is_none) {
+            return None;
+        }
+        if let Err(e) = message.validate() {
+            return Some(Err(format!("{JOINT_STATES_TOPIC} is malformed: {e}")));
+        }
+        let missing: Vec<&str> = self
+            .joint_names
+            .iter()
+            .zip(&indices)
+            .filter(|(_, index)| index.is_none())
+            .map(|(name, _)| name.as_str())
+            .collect();
+        if !missing.is_empty() {
+            return Some(Err(format!(
+                "{JOINT_STATES_TOPIC} lacks the joints {}",
+                missing.join(", ")
+            )));
+        }
+        if message.position.is_empty() {
+            return Some(Err(format!("{JOINT_STATES_TOPIC} has no positions")));
+        }
+        Some(Ok(indices
+            .iter()
+            .flatten()
+            .map(|&i| message.position[i])
+            .collect()))
+    }
+
+    /// Engages (`true`) or releases (`false`) the safety stop. Engaging returns the empty
+    /// trajectory that stops the arm at once (sent again for every `true`, to be sure).
+    pub fn on_safety_stop(&mut self, engaged: bool) -> Option<JointTrajectory> {
+        self.safety_stop = engaged;
+        engaged.then(|| stop_trajectory(&self.joint_names, Time::default()))
+    }
+
+    /// Answers one parameters message at time `now` (the status stamp); see the module docs.
+    pub fn on_parameters(&mut self, message: &PrimitiveParameters, now: Time) -> Response {
+        let key = (message.episode, message.step);
+        if self.last_answered == Some(key) {
+            return Response::Duplicate {
+                episode: key.0,
+                step: key.1,
+            };
+        }
+        self.last_answered = Some(key);
+        let status = |status, reason| ExecutorStatus {
+            header: Header {
+                stamp: now,
+                frame_id: String::new(),
+            },
+            episode: message.episode,
+            step: message.step,
+            status,
+            reason,
+        };
+        match self.plan(message) {
+            Ok((trajectory, report)) => {
+                let reason = self.describe(&report);
+                let code = if report.changed() {
+                    ExecutorStatus::STATUS_CLAMPED
+                } else {
+                    ExecutorStatus::STATUS_ACCEPTED
+                };
+                Response::Answer {
+                    trajectory: Some(trajectory),
+                    status: status(code, reason),
+                }
+            }
+            Err(reason) => Response::Answer {
+                trajectory: None,
+                status: status(ExecutorStatus::STATUS_REJECTED, reason),
+            },
+        }
+    }
+
+    /// The message to send for `message`, or why there is none.
+    fn plan(
+        &self,
+        message: &PrimitiveParameters,
+    ) -> Result<(JointTrajectory, LimitReport), String> {
+        if self.safety_stop {
+            return Err("safety stop engaged".into());
+        }
+        message
+            .validate()
+            .map_err(|e| format!("malformed parameters: {e}"))?;
+        let order = self.omega_order(&message.joint_names)?;
+        let duration = self.planner.duration();
+        if (message.duration - duration).abs() > DURATION_TOLERANCE_S {
+            return Err(format!(
+                "duration {} s is not the demonstration's {duration} s (this executor plays the \
+                 demonstration's DMP at its own duration)",
+                message.duration
+            ));
+        }
+        let start = match &self.arm {
+            ArmState::Known(positions) => positions,
+            ArmState::Unknown => return Err(format!("no {JOINT_STATES_TOPIC} received yet")),
+            ArmState::Unusable(reason) => return Err(reason.clone()),
+        };
+        let n = self.joint_names.len();
+        let omega: Vec<f64> = order
+            .iter()
+            .map(|&i| message.omega[i])
+            .chain(order.iter().map(|&i| message.omega[n + i]))
+            .collect();
+        let (trajectory, report) = self
+            .planner
+            .plan(start, &omega, self.mode)
+            .map_err(|e| self.describe_error(&e))?;
+        let rounded = round_trip_times(trajectory).map_err(|e| e.to_string())?;
+        // The last word before the arm: whatever the planner did, check what is sent.
+        self.planner
+            .limits()
+            .check(&rounded)
+            .map_err(|e| format!("final limit check: {}", self.describe_error(&e)))?;
+        let sent = to_joint_trajectory(&rounded, &self.joint_names, Time::default())
+            .map_err(|e| e.to_string())?;
+        sent.validate()
+            .map_err(|e| format!("final message check: {e}"))?;
+        Ok((sent, report))
+    }
+
+    /// For each URDF joint, its index in `names`; an error unless `names` are exactly the
+    /// URDF's joints (they are distinct: the message was validated).
+    fn omega_order(&self, names: &[String]) -> Result<Vec<usize>, String> {
+        let order: Option<Vec<usize>> = self
+            .joint_names
+            .iter()
+            .map(|joint| names.iter().position(|name| name == joint))
+            .collect();
+        match order {
+            Some(order) if names.len() == order.len() => Ok(order),
+            _ => {
+                let absent = |from: &[String], of: &[String]| {
+                    from.iter()
+                        .filter(|name| !of.contains(name))
+                        .map(String::as_str)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                Err(format!(
+                    "joint_names must be the URDF's joints in any order: missing [{}], unknown [{}]",
+                    absent(&self.joint_names, names),
+                    absent(names, &self.joint_names)
+                ))
+            }
+        }
+    }
+
+    fn name(&self, joint: usize) -> &str {
+        self.joint_names.get(joint).map_or("?", String::as_str)
+    }
+
+    /// A planner error in words, with joint names instead of indices.
+    fn describe_error(&self, error: &DmpError) -> String {
+        match error {
+            DmpError::LimitExceeded {
+                what,
+                joint,
+                sample,
+                value,
+                limit,
+            } => format!(
+                "{what} of {} at sample {sample} is {value}, beyond the limit {limit} \
+                 (limit_mode: {})",
+                self.name(*joint),
+                match self.mode {
+                    LimitMode::Clamp => "clamp",
+                    LimitMode::Reject => "reject",
+                }
+            ),
+            other => other.to_string(),
+        }
+    }
+
+    /// What the limits changed, naming each joint and limit; empty when nothing.
+    fn describe(&self, report: &LimitReport) -> String {
+        let hit = |h: &LimitHit| {
+            let unit = match h.what {
+                "goal velocity" | "velocity" => "rad/s",
+                "acceleration" => "rad/s^2",
+                _ => "rad",
+            };
+            format!(
+                "{} of {} {} (limit {} {unit})",
+                h.what,
+                self.name(h.joint),
+                h.value,
+                h.limit
+            )
+        };
+        let mut parts: Vec<String> = report
+            .clamped_goals
+            .iter()
+            .map(|h| format!("clamped {}", hit(h)))
+            .collect();
+        if let Some(h) = &report.slowed_by {
+            parts.push(format!(
+                "slowed down {:.3}x for {}",
+                report.time_scale,
+                hit(h)
+            ));
+        }
+        parts.extend(
+            report
+                .position_clamps
+                .iter()
+                .map(|h| format!("clamped {}", hit(h))),
+        );
+        parts.join("; ")
+    }
+}

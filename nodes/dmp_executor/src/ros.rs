@@ -1,0 +1,202 @@
+//! The DDS runner (feature `ros`): subscribes the parameters, `/joint_states` and the safety
+//! stop, feeds them to an [`ExecutorNode`] and publishes what it answers. All decisions are in
+//! [`crate::node`].
+//!
+//! | topic (as written, remappable) | type | QoS |
+//! |---|---|---|
+//! | `/learner/primitive_parameters` (subscribed) | hockey_msgs/PrimitiveParameters | `commands()` |
+//! | `/joint_states` (subscribed) | sensor_msgs/JointState | `sensor_data()` |
+//! | `~/safety_stop` (subscribed) | std_msgs/Bool | `commands()` |
+//! | `/joint_trajectory_controller/joint_trajectory` | trajectory_msgs/JointTrajectory | `reliable(10)` |
+//! | `~/status` | hockey_msgs/ExecutorStatus | `results()` |
+
+use std::path::Path;
+
+use anyhow::Context;
+use futures::StreamExt;
+use hockey_msgs::msg::{ExecutorStatus, PrimitiveParameters};
+use hockey_msgs::sensor_msgs::JointState;
+use hockey_msgs::trajectory_msgs::JointTrajectory;
+use ros_common::ros2_client::Publisher;
+use ros_common::{RosNode, RosNodeBuilder, qos};
+use tokio::task::JoinHandle;
+
+use crate::msg::Bool;
+use crate::node::{
+    ExecutorNode, ExecutorParams, JOINT_STATES_TOPIC, PARAMETERS_TOPIC, Response,
+    SAFETY_STOP_TOPIC, STATUS_TOPIC, TRAJECTORY_TOPIC,
+};
+
+/// The node's name as written in code.
+pub const NODE_NAME: &str = "dmp_executor";
+/// `params/dmp_executor.yaml`, compiled in as the lowest-precedence parameter file.
+pub const PARAMS_YAML: &str = include_str!("../../../params/dmp_executor.yaml");
+
+/// The node's builder with its embedded defaults; add `.args(...)` and build.
+pub fn builder() -> ros_common::Result<RosNodeBuilder> {
+    RosNode::builder(NODE_NAME).defaults("embedded params/dmp_executor.yaml", PARAMS_YAML)
+}
+
+/// The node's `main` (see [`ros_common::node_main`]): on the embedded defaults until Ctrl-C or
+/// SIGTERM.
+pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    ros_common::serve(builder()?.args(ros_args), &own_args, start).await
+}
+
+/// The text of `path`, or `embedded` when `path` is empty.
+fn read_or(path: &str, embedded: &'static str, what: &str) -> anyhow::Result<String> {
+    if path.is_empty() {
+        return Ok(embedded.to_owned());
+    }
+    std::fs::read_to_string(Path::new(path)).with_context(|| format!("reading {what} {path}"))
+}
+
+/// Reads the node's parameters and files, creates its subscriptions and publishers on `node`,
+/// and spawns the task that runs the executor on the current tokio runtime. Abort the returned
+/// task (it owns the publishers and subscriptions) before shutting `node` down.
+pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
+    let params: ExecutorParams = node.config()?;
+    let urdf = read_or(
+        &params.robot_description_file,
+        simulator::assets::URDF,
+        "robot_description_file",
+    )?;
+    let demonstration = read_or(
+        &params.demonstration_file,
+        simulator::assets::DEMONSTRATION,
+        "demonstration_file",
+    )?;
+    let mut logic = ExecutorNode::from_texts(&params, &urdf, &demonstration)?;
+    let fqn = node.fully_qualified_name();
+    let names = node.names();
+    log::info!(
+        "{fqn}: {} + {} -> {} ({:?} limits, {} s strikes at {} Hz), status {}, safety stop {}",
+        names.resolve_topic(PARAMETERS_TOPIC)?,
+        names.resolve_topic(JOINT_STATES_TOPIC)?,
+        names.resolve_topic(TRAJECTORY_TOPIC)?,
+        params.limit_mode,
+        logic.planner().duration(),
+        params.rate_hz,
+        names.resolve_topic(STATUS_TOPIC)?,
+        names.resolve_topic(SAFETY_STOP_TOPIC)?,
+    );
+    let parameters =
+        node.create_subscription::<PrimitiveParameters>(PARAMETERS_TOPIC, &qos::commands())?;
+    let joint_states =
+        node.create_subscription::<JointState>(JOINT_STATES_TOPIC, &qos::sensor_data())?;
+    let safety = node.create_subscription::<Bool>(SAFETY_STOP_TOPIC, &qos::commands())?;
+    let arm = node.create_publisher::<JointTrajectory>(TRAJECTORY_TOPIC, &qos::reliable(10))?;
+    let status = node.create_publisher::<ExecutorStatus>(STATUS_TOPIC, &qos::results())?;
+    let clock = node.clock();
+    // Commands written before this moment (by the DDS source clock) are stale; see below.
+    let started_ns = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
+    Ok(tokio::spawn(async move {
+        let parameter_stream = parameters.async_stream();
+        let joint_state_stream = joint_states.async_stream();
+        let safety_stream = safety.async_stream();
+        futures::pin_mut!(parameter_stream, joint_state_stream, safety_stream);
+        let send = |trajectory: JointTrajectory| {
+            if let Err(e) = arm.publish(trajectory) {
+                log::error!("{fqn}: publishing {TRAJECTORY_TOPIC}: {e:?}");
+            }
+        };
+        loop {
+            tokio::select! {
+                // The safety stop first, then the freshest joint state before a plan.
+                biased;
+                stop = safety_stream.next() => match stop {
+                    Some(Ok((Bool { data }, _))) => {
+                        if data != logic.safety_stop_engaged() {
+                            log::warn!(
+                                "{fqn}: safety stop {}",
+                                if data { "ENGAGED: arm stopped" } else { "released" }
+                            );
+                        }
+                        if let Some(stop) = logic.on_safety_stop(data) {
+                            send(stop);
+                        }
+                    }
+                    Some(Err(e)) => log::warn!("{fqn}: reading {SAFETY_STOP_TOPIC}: {e:?}"),
+                    None => break,
+                },
+                state = joint_state_stream.next() => match state {
+                    Some(Ok((state, _))) => {
+                        if let Some(news) = logic.on_joint_state(&state) {
+                            log::info!("{fqn}: {news}");
+                        }
+                    }
+                    Some(Err(e)) => log::warn!("{fqn}: reading {JOINT_STATES_TOPIC}: {e:?}"),
+                    None => break,
+                },
+                message = parameter_stream.next() => match message {
+                    Some(Ok((message, info))) => {
+                        let sent_ns = info.source_timestamp().map(|t| t.to_nanos());
+                        if sent_ns.is_some_and(|sent| sent < started_ns) {
+                            // Transient-local history replayed to this (re)started executor:
+                            // the motion was meant for an arm state long gone. Never run it.
+                            log::warn!(
+                                "{fqn}: episode {} step {}: sent before this executor started: \
+                                 ignored as stale",
+                                message.episode,
+                                message.step
+                            );
+                        } else {
+                            answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                        }
+                    }
+                    Some(Err(e)) => log::warn!("{fqn}: reading {PARAMETERS_TOPIC}: {e:?}"),
+                    None => break,
+                },
+            }
+        }
+        log::info!("{fqn}: a subscription stream ended, executor stopped");
+    }))
+}
+
+/// Answers one parameters message: the trajectory first, then the status; logs every clamp
+/// and reject.
+fn answer(
+    fqn: &str,
+    logic: &mut ExecutorNode,
+    message: &PrimitiveParameters,
+    clock: &std::sync::Arc<dyn ros_common::Clock>,
+    send: &impl Fn(JointTrajectory),
+    status: &Publisher<ExecutorStatus>,
+) {
+    match logic.on_parameters(message, clock.now()) {
+        Response::Duplicate { episode, step } => {
+            log::info!(
+                "{fqn}: episode {episode} step {step} already answered: ignoring the repeat"
+            );
+        }
+        Response::Answer {
+            trajectory,
+            status: answer,
+        } => {
+            let (episode, step) = (answer.episode, answer.step);
+            match answer.status {
+                ExecutorStatus::STATUS_REJECTED => {
+                    log::warn!(
+                        "{fqn}: episode {episode} step {step} REJECTED: {}",
+                        answer.reason
+                    );
+                }
+                ExecutorStatus::STATUS_CLAMPED => {
+                    log::warn!(
+                        "{fqn}: episode {episode} step {step} CLAMPED: {}",
+                        answer.reason
+                    );
+                }
+                _ => log::debug!("{fqn}: episode {episode} step {step} accepted"),
+            }
+            if let Some(trajectory) = trajectory {
+                send(trajectory);
+            }
+            if let Err(e) = status.publish(answer) {
+                log::error!("{fqn}: publishing {STATUS_TOPIC}: {e:?}");
+            }
+        }
+    }
+}
