@@ -6,14 +6,18 @@
 //! Format `hockey-hireps/learner-checkpoint` version 1: `{"format": ..., "version": 1,
 //! "learner": {...}}`. Floats are written and read back bit-exactly, so a resumed learner makes the
 //! same decisions as one that never stopped.
+//!
+//! The learner node's checkpoint (`node` module) is another document written and read by the
+//! same functions, so it survives a crash in the same way.
 
 use crate::hireps::Hireps;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
-/// The format name in every checkpoint.
+/// The format name in every learner checkpoint.
 pub const CHECKPOINT_FORMAT: &str = "hockey-hireps/learner-checkpoint";
 /// The version this code writes and reads.
 pub const CHECKPOINT_VERSION: u32 = 1;
@@ -31,30 +35,32 @@ pub enum CheckpointError {
         source: std::io::Error,
     },
     /// The file is not a readable checkpoint (truncated, edited, not JSON).
-    #[error("{path}: not a valid learner checkpoint: {message}")]
+    #[error("{path}: not a valid checkpoint: {message}")]
     Corrupt {
         /// The file.
         path: PathBuf,
         /// What the parser said.
         message: String,
     },
-    /// The file is a checkpoint of another format or version.
-    #[error(
-        "{path}: checkpoint is {found}, this program reads {CHECKPOINT_FORMAT} version {CHECKPOINT_VERSION}"
-    )]
+    /// The file is a checkpoint of another format or version, or was written for another
+    /// configuration.
+    #[error("{path}: checkpoint is {found}, this program reads {expected}")]
     Incompatible {
         /// The file.
         path: PathBuf,
-        /// The format and version found.
+        /// The format and version (or configuration) found.
         found: String,
+        /// What this program reads.
+        expected: String,
     },
 }
 
 #[derive(Serialize)]
-struct Written<'a> {
+struct Written<'a, T> {
     format: &'static str,
     version: u32,
-    learner: &'a Hireps,
+    #[serde(flatten)]
+    body: &'a T,
 }
 
 /// Only the header, read first so an incompatible file is named as such, not as corrupt.
@@ -64,10 +70,10 @@ struct Header {
     version: u32,
 }
 
-/// The body, read once the header has been checked (the learner's own fields are strict).
-#[derive(Deserialize)]
-struct Read {
-    learner: Hireps,
+/// The body of a learner checkpoint (the learner's own fields are strict).
+#[derive(Serialize, Deserialize)]
+struct LearnerBody<L> {
+    learner: L,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
@@ -77,55 +83,81 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> CheckpointError + '_ {
     }
 }
 
+/// The error for a file that parsed but does not hold what it should.
+pub(crate) fn corrupt(path: &Path, message: impl ToString) -> CheckpointError {
+    CheckpointError::Corrupt {
+        path: path.to_path_buf(),
+        message: message.to_string(),
+    }
+}
+
+/// Writes `{"format": format, "version": version, ...body}` to `path` atomically (temporary
+/// file, fsync, rename, fsync of the directory). Every checkpoint of the crate goes through here,
+/// so all of them survive a crash in the same way.
+pub(crate) fn save_document<T: Serialize>(
+    path: &Path,
+    format: &'static str,
+    version: u32,
+    body: &T,
+) -> Result<(), CheckpointError> {
+    let text = serde_json::to_vec(&Written {
+        format,
+        version,
+        body,
+    })
+    .map_err(|e| corrupt(path, format!("cannot serialise: {e}")))?;
+    let temporary = path.with_extension("tmp");
+    let mut file = std::fs::File::create(&temporary).map_err(io(&temporary))?;
+    file.write_all(&text).map_err(io(&temporary))?;
+    file.sync_all().map_err(io(&temporary))?;
+    drop(file);
+    std::fs::rename(&temporary, path).map_err(io(path))?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::File::open(dir)
+            .and_then(|d| d.sync_all())
+            .map_err(io(dir))?;
+    }
+    Ok(())
+}
+
+/// Reads a document written by [`save_document`]: the header first (another format or version
+/// is [`CheckpointError::Incompatible`]), then the body.
+pub(crate) fn load_document<T: DeserializeOwned>(
+    path: &Path,
+    format: &str,
+    version: u32,
+) -> Result<T, CheckpointError> {
+    let text = std::fs::read(path).map_err(io(path))?;
+    let header: Header = serde_json::from_slice(&text).map_err(|e| corrupt(path, e))?;
+    if header.format != format || header.version != version {
+        return Err(CheckpointError::Incompatible {
+            path: path.to_path_buf(),
+            found: format!("{} version {}", header.format, header.version),
+            expected: format!("{format} version {version}"),
+        });
+    }
+    serde_json::from_slice(&text).map_err(|e| corrupt(path, e))
+}
+
 impl Hireps {
     /// Writes the learner's whole state to `path` atomically.
     pub fn save_checkpoint(&self, path: &Path) -> Result<(), CheckpointError> {
-        let text = serde_json::to_vec(&Written {
-            format: CHECKPOINT_FORMAT,
-            version: CHECKPOINT_VERSION,
-            learner: self,
-        })
-        .map_err(|e| CheckpointError::Corrupt {
-            path: path.to_path_buf(),
-            message: format!("cannot serialise: {e}"),
-        })?;
-        let temporary = path.with_extension("tmp");
-        let mut file = std::fs::File::create(&temporary).map_err(io(&temporary))?;
-        file.write_all(&text).map_err(io(&temporary))?;
-        file.sync_all().map_err(io(&temporary))?;
-        drop(file);
-        std::fs::rename(&temporary, path).map_err(io(path))?;
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::File::open(dir)
-                .and_then(|d| d.sync_all())
-                .map_err(io(dir))?;
-        }
-        Ok(())
+        save_document(
+            path,
+            CHECKPOINT_FORMAT,
+            CHECKPOINT_VERSION,
+            &LearnerBody { learner: self },
+        )
     }
 
     /// Reads a learner saved by [`Hireps::save_checkpoint`]; refuses corrupt or incompatible
     /// files with an error that says which.
     pub fn load_checkpoint(path: &Path) -> Result<Self, CheckpointError> {
-        let text = std::fs::read(path).map_err(io(path))?;
-        let corrupt = |e: serde_json::Error| CheckpointError::Corrupt {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        };
-        let header: Header = serde_json::from_slice(&text).map_err(corrupt)?;
-        if header.format != CHECKPOINT_FORMAT || header.version != CHECKPOINT_VERSION {
-            return Err(CheckpointError::Incompatible {
-                path: path.to_path_buf(),
-                found: format!("{} version {}", header.format, header.version),
-            });
-        }
-        let read: Read = serde_json::from_slice(&text).map_err(corrupt)?;
-        read.learner
+        let body: LearnerBody<Self> = load_document(path, CHECKPOINT_FORMAT, CHECKPOINT_VERSION)?;
+        body.learner
             .config()
             .validate()
-            .map_err(|e| CheckpointError::Corrupt {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            })?;
-        Ok(read.learner)
+            .map_err(|e| corrupt(path, e))?;
+        Ok(body.learner)
     }
 }

@@ -71,6 +71,18 @@ impl Default for HirepsConfig {
 }
 
 impl HirepsConfig {
+    /// The hockey preset: one option per step (the demonstration is one strategy), 50 episodes
+    /// per update and the last 2 iterations reused; the rest as [`HirepsConfig::default`].
+    /// Shared by the in-process run and the learner node, so that both learn alike.
+    pub fn hockey() -> Self {
+        Self {
+            options: 1,
+            episodes_per_iteration: 50,
+            reuse_iterations: 2,
+            ..Self::default()
+        }
+    }
+
     /// Checks every value's range; the error names the key.
     pub fn validate(&self) -> Result<()> {
         fn bad(field: &'static str, value: impl ToString, expected: &'static str) -> LearnerError {

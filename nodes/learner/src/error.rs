@@ -44,6 +44,20 @@ pub enum LearnerError {
         /// The number of valid indices.
         len: usize,
     },
+    /// A later decision step was asked before the step that starts its episode.
+    #[error("{what}: step {step} asked before step 0 of its episode")]
+    OutOfOrder {
+        /// What was asked.
+        what: &'static str,
+        /// The step asked for.
+        step: usize,
+    },
+    /// An episode the learner cannot take although its sizes are right.
+    #[error("invalid episode: {reason}")]
+    InvalidEpisode {
+        /// Why.
+        reason: String,
+    },
     /// A covariance matrix is not positive definite.
     #[error("{what} is not positive definite")]
     NotPositiveDefinite {

@@ -52,6 +52,8 @@ pub struct HealthReport {
     pub iteration: usize,
     /// Samples (episodes) in the update.
     pub samples: usize,
+    /// Mean total reward of those samples: the learning curve as the update saw it.
+    pub mean_reward: f64,
     /// Whether the new policy was taken; otherwise the old one is kept.
     pub applied: bool,
     /// Why the update was not applied, if it was not.
@@ -85,10 +87,13 @@ pub struct HealthReport {
 }
 
 impl HealthReport {
-    fn rejected(iteration: usize, samples: usize, reason: impl Into<String>) -> Self {
+    fn rejected(iteration: usize, samples: &[EpisodeSample], reason: impl Into<String>) -> Self {
+        let mean_reward =
+            samples.iter().map(EpisodeSample::total_reward).sum::<f64>() / samples.len() as f64;
         Self {
             iteration,
-            samples,
+            samples: samples.len(),
+            mean_reward,
             applied: false,
             reason: Some(reason.into()),
             kl: vec![],
@@ -117,9 +122,10 @@ impl fmt::Display for HealthReport {
         };
         write!(
             f,
-            "iter {} n={} {} kl={} H={} ess={} explore={} mismatch={:.1e} g={:.4} evals={}",
+            "iter {} n={} mean reward {:.3} {} kl={} H={} ess={} explore={} mismatch={:.1e} g={:.4} evals={}",
             self.iteration,
             self.samples,
+            self.mean_reward,
             if self.applied {
                 "applied"
             } else {
@@ -294,18 +300,18 @@ impl Hireps {
     pub fn update(&mut self, samples: &[EpisodeSample]) -> HealthReport {
         let n = samples.len();
         if n < 2 {
-            return HealthReport::rejected(self.iteration, n, "need at least 2 episodes");
+            return HealthReport::rejected(self.iteration, samples, "need at least 2 episodes");
         }
         if let Some(e) = samples
             .iter()
             .find_map(|s| s.validate(&self.shape, self.config.options).err())
         {
-            return HealthReport::rejected(self.iteration, n, format!("bad episode: {e}"));
+            return HealthReport::rejected(self.iteration, samples, format!("bad episode: {e}"));
         }
         let Some(reward_scale) = reward_scale(samples) else {
             return HealthReport::rejected(
                 self.iteration,
-                n,
+                samples,
                 "all rewards are equal: nothing to learn from",
             );
         };
@@ -389,7 +395,7 @@ impl Hireps {
             self.config.max_solver_iterations,
             self.last_dual_solution.as_deref(),
         );
-        let mut report = HealthReport::rejected(self.iteration, n, "");
+        let mut report = HealthReport::rejected(self.iteration, samples, "");
         report.reason = None;
         report.reward_scale = reward_scale;
         report.dual_value = solution.value;

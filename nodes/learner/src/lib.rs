@@ -1,5 +1,6 @@
 //! Time-indexed HiREPS (Daniel, Neumann, Kroemer, Peters: "Learning Sequential Motor Tasks",
-//! ICRA 2013) as a plain Rust library: no DDS, no ROS graph.
+//! ICRA 2013) as a plain Rust library: no DDS, no ROS graph; and the `learner` ROS 2 node
+//! around it ([`node`]: its logic without DDS; `ros` and the binary: feature `ros`).
 //!
 //! Names follow the paper: decision step `k` (1..K in the text, 0-based in code), state `s`,
 //! option `o`, primitive parameters `omega`, Lagrange multipliers `eta` (KL bound epsilon) and
@@ -33,16 +34,21 @@
 pub mod checkpoint;
 mod config;
 pub mod dual;
+mod episodic;
 mod error;
 pub mod features;
 pub mod gaussian;
 mod hireps;
+pub mod node;
 pub mod policy;
+#[cfg(feature = "ros")]
+pub mod ros;
 mod sample;
 pub mod solver;
 
 pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointError};
 pub use config::{HirepsConfig, KappaMode};
+pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
 pub use hireps::{Decision, HealthReport, Hireps, InitialPolicy};
 pub use sample::{EpisodeSample, ProblemShape};

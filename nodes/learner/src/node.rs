@@ -1,0 +1,724 @@
+//! The `learner` node without DDS: its parameters ([`NodeConfig`]) and its per-message logic
+//! ([`LearnerNode`]), `hockey_msgs/DecisionRequest` and `hockey_msgs/EpisodeResult` in,
+//! `hockey_msgs/PrimitiveParameters` and `hockey_msgs/LearnerStatus` out. The DDS runner (`ros`
+//! module, feature `ros`) only moves messages between topics and this type.
+//!
+//! The protocol (docs/nodes.md) and why the rules below keep a DDS run identical to the
+//! in-process one with the same seed:
+//! - a request is answered only once `episodes_recorded` results are recorded (it waits until
+//!   then), so every decision is drawn by the policy that learnt from all earlier episodes,
+//!   whatever order the two topics arrive in;
+//! - an answered `(episode, step)` is answered again with the same message, never drawn again
+//!   (a repeated request, a transient-local replay), so the random stream advances exactly once
+//!   per decision;
+//! - a result is recorded at most once per episode index (replays after a restart are
+//!   ignored), failed (`valid: false`) and malformed ones never;
+//! - with `checkpoint_dir` the learner, the recorded indices and the answers of the current
+//!   episode are written after every change, so a restarted node continues the same stream.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use hockey_msgs::builtin_interfaces::Time;
+use hockey_msgs::msg::{DecisionRequest, EpisodeResult, LearnerStatus, PrimitiveParameters};
+use hockey_msgs::std_msgs::Header;
+use hockey_msgs::{Validate, ValidationError};
+use serde::{Deserialize, Deserializer, Serialize};
+use serde_json::Value;
+use thiserror::Error;
+
+use crate::checkpoint::{self, CheckpointError};
+use crate::{
+    Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy,
+    LearnerError, ProblemShape,
+};
+
+/// The node's parameter file, compiled in so that the node runs without one.
+pub const DEFAULT_PARAMS: &str = include_str!("../../../params/learner.yaml");
+/// Its label in messages.
+pub const DEFAULT_PARAMS_LABEL: &str = "embedded params/learner.yaml";
+/// The checkpoint's file name inside `checkpoint_dir`.
+pub const CHECKPOINT_FILE: &str = "learner.json";
+/// The format name of a node checkpoint.
+pub const NODE_CHECKPOINT_FORMAT: &str = "hockey-hireps/learner-node-checkpoint";
+/// The version this code writes and reads.
+pub const NODE_CHECKPOINT_VERSION: u32 = 1;
+
+/// Which learner the node runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Time-indexed HiREPS: one policy per strike (the paper's method).
+    #[default]
+    TimeIndexed,
+    /// Episodic HiREPS on the concatenated parameters of all strikes (the paper's baseline).
+    Episodic,
+}
+
+/// The node's parameters (`learner: ros__parameters:`; unknown keys are rejected).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeConfig {
+    /// `time-indexed` or `episodic`.
+    #[serde(default)]
+    pub algorithm: Algorithm,
+    /// Seed of the learner's random draws: the run seed of the in-process run to reproduce.
+    pub seed: u64,
+    /// Decision steps (strikes) K per episode.
+    #[serde(default = "default_steps")]
+    pub steps: usize,
+    /// Length of the state s.
+    #[serde(default = "default_state_dim")]
+    pub state_dim: usize,
+    /// The arm's joints, in omega's order (omega has 2 values per joint).
+    pub joint_names: Vec<String>,
+    /// Duration of one primitive (s), sent with every answer.
+    pub primitive_duration_s: f64,
+    /// Initial mean omega of every strike (the demonstration's).
+    pub initial_mean: Vec<f64>,
+    /// Initial exploration standard deviation per entry of omega.
+    pub initial_std: Vec<f64>,
+    /// Random offset of each option's initial mean, in units of `initial_std`.
+    #[serde(default = "default_option_spread")]
+    pub option_spread: f64,
+    /// HiREPS hyper-parameters; each missing key takes [`HirepsConfig::hockey`]'s value.
+    #[serde(default = "HirepsConfig::hockey", deserialize_with = "hockey_defaults")]
+    pub hireps: HirepsConfig,
+    /// Where to keep the checkpoint; empty for none.
+    #[serde(default)]
+    pub checkpoint_dir: String,
+}
+
+fn default_steps() -> usize {
+    3
+}
+
+fn default_state_dim() -> usize {
+    2
+}
+
+fn default_option_spread() -> f64 {
+    0.3
+}
+
+/// Reads the `hireps` group over [`HirepsConfig::hockey`], key by key: the struct's own serde
+/// default is [`HirepsConfig::default`], which is not the hockey preset.
+fn hockey_defaults<'de, D: Deserializer<'de>>(deserializer: D) -> Result<HirepsConfig, D::Error> {
+    use serde::de::Error;
+    let given = serde_json::Map::<String, Value>::deserialize(deserializer)?;
+    let mut merged = serde_json::to_value(HirepsConfig::hockey()).map_err(D::Error::custom)?;
+    if let Value::Object(preset) = &mut merged {
+        preset.extend(given);
+    }
+    HirepsConfig::deserialize(merged).map_err(D::Error::custom)
+}
+
+impl NodeConfig {
+    /// K, the state and the omega dimensions.
+    pub fn shape(&self) -> ProblemShape {
+        ProblemShape {
+            steps: self.steps,
+            state_dim: self.state_dim,
+            omega_dim: 2 * self.joint_names.len(),
+        }
+    }
+
+    /// The start of the search for one strike.
+    pub fn initial_policy(&self) -> InitialPolicy {
+        InitialPolicy {
+            mean: self.initial_mean.clone(),
+            std: self.initial_std.clone(),
+            option_spread: self.option_spread,
+        }
+    }
+
+    /// The checkpoint file, if checkpoints are on.
+    pub fn checkpoint_path(&self) -> Option<PathBuf> {
+        (!self.checkpoint_dir.is_empty())
+            .then(|| Path::new(&self.checkpoint_dir).join(CHECKPOINT_FILE))
+    }
+}
+
+/// Why a message was not acted on, or why the node cannot go on ([`NodeError::is_fatal`]).
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum NodeError {
+    /// The parameters cannot make a learner.
+    #[error("invalid parameters: {0}")]
+    Config(String),
+    /// The checkpoint was written with other parameters.
+    #[error(
+        "{path}: the checkpoint was written with other parameters ({differences}); restore them, \
+         or remove the checkpoint to start a new run"
+    )]
+    CheckpointParameters {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// `name: checkpoint value != parameter value`, for each difference.
+        differences: String,
+    },
+    /// Reading or writing the checkpoint failed.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// A message failed its own consistency check.
+    #[error("{what} of episode {episode}: {source}")]
+    Malformed {
+        /// The message type.
+        what: &'static str,
+        /// Its episode.
+        episode: u64,
+        /// The problem.
+        source: ValidationError,
+    },
+    /// A message does not fit the learner's problem sizes.
+    #[error("{what} of episode {episode}: {field} is {got}, the learner has {expected}")]
+    Shape {
+        /// The message type.
+        what: &'static str,
+        /// Its episode.
+        episode: u64,
+        /// The size.
+        field: &'static str,
+        /// The learner's.
+        expected: usize,
+        /// The message's.
+        got: usize,
+    },
+    /// The episode manager marked the episode failed: not learnt from.
+    #[error("episode {episode} failed ({reason}): not learnt from")]
+    FailedEpisode {
+        /// Its index.
+        episode: u64,
+        /// The manager's reason.
+        reason: String,
+    },
+    /// The episode was recorded before (a replay): not learnt from twice.
+    #[error("episode {episode} is recorded already: ignored")]
+    Duplicate {
+        /// Its index.
+        episode: u64,
+    },
+    /// A request for an episode before the one being answered.
+    #[error(
+        "decision request for episode {episode} step {step} after one for episode {current}: ignored"
+    )]
+    Stale {
+        /// The request's episode.
+        episode: u64,
+        /// The request's step.
+        step: u32,
+        /// The episode being answered.
+        current: u64,
+    },
+    /// A request for an episode implausibly far ahead of the one being answered.
+    #[error(
+        "decision request for episode {episode} step {step}, more than {MAX_EPISODE_JUMP} \
+         episodes after {current}: ignored as not of this run"
+    )]
+    Implausible {
+        /// The request's episode.
+        episode: u64,
+        /// The request's step.
+        step: u32,
+        /// The episode being answered.
+        current: u64,
+    },
+    /// The learner refused the query or the episode.
+    #[error("episode {episode}: {source}")]
+    Learner {
+        /// The episode.
+        episode: u64,
+        /// The learner's reason.
+        source: LearnerError,
+    },
+}
+
+impl NodeError {
+    /// Whether the node must stop: it cannot start, or it can no longer keep its checkpoint
+    /// (going on would let a restart re-draw answered decisions).
+    pub fn is_fatal(&self) -> bool {
+        matches!(
+            self,
+            Self::Config(_) | Self::CheckpointParameters { .. } | Self::Checkpoint(_)
+        )
+    }
+}
+
+/// How far ahead of the current episode a request may be (invalid episodes also count).
+pub const MAX_EPISODE_JUMP: u64 = 10_000;
+
+/// The learner inside the node.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum Policy {
+    TimeIndexed(Hireps),
+    Episodic(Episodic),
+}
+
+impl Policy {
+    fn new(config: &NodeConfig) -> crate::Result<Self> {
+        let (hireps, shape, initial) = (
+            config.hireps.clone(),
+            config.shape(),
+            config.initial_policy(),
+        );
+        Ok(match config.algorithm {
+            Algorithm::TimeIndexed => {
+                Self::TimeIndexed(Hireps::new(hireps, shape, &initial, config.seed)?)
+            }
+            Algorithm::Episodic => {
+                Self::Episodic(Episodic::new(hireps, shape, &initial, config.seed)?)
+            }
+        })
+    }
+
+    fn decide(&mut self, step: usize, state: &[f64]) -> crate::Result<Decision> {
+        match self {
+            Self::TimeIndexed(l) => l.decide(step, state),
+            Self::Episodic(l) => l.decide(step, state),
+        }
+    }
+
+    fn record(&mut self, episode: EpisodeSample) -> crate::Result<Option<HealthReport>> {
+        match self {
+            Self::TimeIndexed(l) => l.record(episode),
+            Self::Episodic(l) => l.record(episode),
+        }
+    }
+
+    /// What the learner was built for: algorithm, K-step shape, hyper-parameters.
+    fn kind(&self) -> (Algorithm, ProblemShape, &HirepsConfig) {
+        match self {
+            Self::TimeIndexed(l) => (Algorithm::TimeIndexed, *l.shape(), l.config()),
+            Self::Episodic(l) => (Algorithm::Episodic, *l.shape(), l.inner().config()),
+        }
+    }
+
+    fn iteration(&self) -> usize {
+        match self {
+            Self::TimeIndexed(l) => l.iteration(),
+            Self::Episodic(l) => l.inner().iteration(),
+        }
+    }
+}
+
+/// Everything a restarted node needs to continue the same run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct State {
+    policy: Policy,
+    /// Indices of the recorded episodes.
+    recorded: BTreeSet<u64>,
+    /// Updates attempted so far.
+    updates: u64,
+    /// The episode whose requests are being answered.
+    episode: Option<u64>,
+    /// The answers given in `episode`, by step.
+    answers: BTreeMap<u32, PrimitiveParameters>,
+}
+
+/// A node checkpoint: the parameters it was written with and the state.
+#[derive(Serialize, Deserialize)]
+struct Body<C, S> {
+    config: C,
+    state: S,
+}
+
+/// What the node does with one decision request.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Answer {
+    /// A new decision: publish it.
+    Decided(PrimitiveParameters),
+    /// The request was answered before: publish the same answer again.
+    Repeated(PrimitiveParameters),
+    /// The request waits until `needed` episodes are recorded ([`LearnerNode::take_ready_request`]).
+    Waiting {
+        /// Episodes recorded now.
+        recorded: u64,
+        /// Episodes the request asks for.
+        needed: u64,
+    },
+}
+
+/// A policy update: the learner's report and its message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Update {
+    /// The learner's report (its `Display` is the health line to log).
+    pub health: HealthReport,
+    /// The `~/status` message.
+    pub status: LearnerStatus,
+}
+
+/// The node's logic: decision requests and episode results in, answers and statuses out.
+#[derive(Debug)]
+pub struct LearnerNode {
+    config: NodeConfig,
+    state: State,
+    /// The newest request that waits for results (not persisted: the manager's request is
+    /// transient-local, a restarted node gets it again).
+    waiting: Option<DecisionRequest>,
+    resumed: bool,
+}
+
+impl LearnerNode {
+    /// A fresh learner, or, when `checkpoint_dir` holds a checkpoint, the one saved there. A
+    /// corrupt checkpoint, one of another format, or one written with other parameters is an
+    /// error (never silently replaced).
+    pub fn new(config: NodeConfig) -> Result<Self, NodeError> {
+        check_answers(&config)?;
+        let fresh = Policy::new(&config).map_err(|e| NodeError::Config(e.to_string()))?;
+        let path = config.checkpoint_path();
+        if let Some(path) = &path {
+            if let Some(dir) = path.parent() {
+                std::fs::create_dir_all(dir).map_err(|source| CheckpointError::Io {
+                    path: dir.to_path_buf(),
+                    source,
+                })?;
+            }
+            let exists = path.try_exists().map_err(|source| CheckpointError::Io {
+                path: path.clone(),
+                source,
+            })?;
+            if exists {
+                let state = load(path, &config, &fresh)?;
+                return Ok(Self {
+                    config,
+                    state,
+                    waiting: None,
+                    resumed: true,
+                });
+            }
+        }
+        Ok(Self {
+            config,
+            state: State {
+                policy: fresh,
+                recorded: BTreeSet::new(),
+                updates: 0,
+                episode: None,
+                answers: BTreeMap::new(),
+            },
+            waiting: None,
+            resumed: false,
+        })
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &NodeConfig {
+        &self.config
+    }
+
+    /// Whether the state came from a checkpoint.
+    pub fn resumed(&self) -> bool {
+        self.resumed
+    }
+
+    /// Episodes recorded so far.
+    pub fn episodes_recorded(&self) -> u64 {
+        self.state.recorded.len() as u64
+    }
+
+    /// Policy updates applied so far.
+    pub fn iteration(&self) -> usize {
+        self.state.policy.iteration()
+    }
+
+    /// Answers a decision request (see the module docs); `stamp` goes into a new answer's header.
+    pub fn on_decision_request(
+        &mut self,
+        request: &DecisionRequest,
+        stamp: Time,
+    ) -> Result<Answer, NodeError> {
+        const WHAT: &str = "decision request";
+        let episode = request.episode;
+        request.validate().map_err(|source| NodeError::Malformed {
+            what: WHAT,
+            episode,
+            source,
+        })?;
+        let shape = self.config.shape();
+        let shape_error = |field, expected, got| NodeError::Shape {
+            what: WHAT,
+            episode,
+            field,
+            expected,
+            got,
+        };
+        if request.state.len() != shape.state_dim {
+            return Err(shape_error(
+                "the state length",
+                shape.state_dim,
+                request.state.len(),
+            ));
+        }
+        if request.step as usize >= shape.steps {
+            return Err(shape_error(
+                "step + 1",
+                shape.steps,
+                request.step as usize + 1,
+            ));
+        }
+        if let Some(current) = self.state.episode {
+            // The manager counts episodes one by one; a jump this far ahead is no request of
+            // this run (a forged or foreign one would otherwise make every real request stale).
+            if episode > current.saturating_add(MAX_EPISODE_JUMP) {
+                return Err(NodeError::Implausible {
+                    episode,
+                    step: request.step,
+                    current,
+                });
+            }
+            if episode < current {
+                return Err(NodeError::Stale {
+                    episode,
+                    step: request.step,
+                    current,
+                });
+            }
+            if episode == current
+                && let Some(answer) = self.state.answers.get(&request.step)
+            {
+                return Ok(Answer::Repeated(answer.clone()));
+            }
+        }
+        let recorded = self.episodes_recorded();
+        if request.episodes_recorded > recorded {
+            let newer = self
+                .waiting
+                .as_ref()
+                .is_none_or(|w| (w.episode, w.step) <= (episode, request.step));
+            if newer {
+                self.waiting = Some(request.clone());
+            }
+            return Ok(Answer::Waiting {
+                recorded,
+                needed: request.episodes_recorded,
+            });
+        }
+        if self.state.episode != Some(episode) {
+            self.state.episode = Some(episode);
+            self.state.answers.clear();
+        }
+        let decision = self
+            .state
+            .policy
+            .decide(request.step as usize, &request.state)
+            .map_err(|source| NodeError::Learner { episode, source })?;
+        let answer = PrimitiveParameters {
+            header: Header {
+                stamp,
+                frame_id: String::new(),
+            },
+            episode,
+            step: request.step,
+            option: decision.option as u32,
+            omega: decision.omega,
+            joint_names: self.config.joint_names.clone(),
+            duration: self.config.primitive_duration_s,
+        };
+        self.state.answers.insert(request.step, answer.clone());
+        self.save()?;
+        Ok(Answer::Decided(answer))
+    }
+
+    /// The waiting request, once enough episodes are recorded: answer it with
+    /// [`LearnerNode::on_decision_request`]. Call after every recorded result.
+    pub fn take_ready_request(&mut self) -> Option<DecisionRequest> {
+        let recorded = self.episodes_recorded();
+        self.waiting.take_if(|w| w.episodes_recorded <= recorded)
+    }
+
+    /// Records an episode result (see the module docs); returns the update it triggered, with
+    /// `stamp` in the status message's header.
+    pub fn on_episode_result(
+        &mut self,
+        result: &EpisodeResult,
+        stamp: Time,
+    ) -> Result<Option<Update>, NodeError> {
+        const WHAT: &str = "episode result";
+        let episode = result.episode;
+        if !result.valid {
+            return Err(NodeError::FailedEpisode {
+                episode,
+                reason: result.failure_reason.clone(),
+            });
+        }
+        result.validate().map_err(|source| NodeError::Malformed {
+            what: WHAT,
+            episode,
+            source,
+        })?;
+        let shape = self.config.shape();
+        for (field, expected, got) in [
+            ("the number of strikes", shape.steps, result.options.len()),
+            ("state_dim", shape.state_dim, result.state_dim as usize),
+            ("omega_dim", shape.omega_dim, result.omega_dim as usize),
+        ] {
+            if expected != got {
+                return Err(NodeError::Shape {
+                    what: WHAT,
+                    episode,
+                    field,
+                    expected,
+                    got,
+                });
+            }
+        }
+        if self.state.recorded.contains(&episode) {
+            return Err(NodeError::Duplicate { episode });
+        }
+        let sample = EpisodeSample {
+            states: result
+                .states
+                .chunks_exact(shape.state_dim)
+                .map(<[f64]>::to_vec)
+                .collect(),
+            options: result.options.iter().map(|o| *o as usize).collect(),
+            omegas: result
+                .omegas
+                .chunks_exact(shape.omega_dim)
+                .map(<[f64]>::to_vec)
+                .collect(),
+            step_rewards: result.strike_rewards.clone(),
+            final_reward: result.zone_reward,
+        };
+        let report = self
+            .state
+            .policy
+            .record(sample)
+            .map_err(|source| NodeError::Learner { episode, source })?;
+        self.state.recorded.insert(episode);
+        if report.is_some() {
+            self.state.updates += 1;
+        }
+        self.save()?;
+        Ok(report.map(|health| Update {
+            status: self.status(&health, stamp),
+            health,
+        }))
+    }
+
+    fn status(&self, health: &HealthReport, stamp: Time) -> LearnerStatus {
+        LearnerStatus {
+            header: Header {
+                stamp,
+                frame_id: String::new(),
+            },
+            iteration: self.state.updates,
+            episodes_seen: self.episodes_recorded(),
+            samples: u32::try_from(health.samples).unwrap_or(u32::MAX),
+            mean_reward: health.mean_reward,
+            applied: health.applied,
+            kl: health.kl.clone(),
+            entropy: health.entropy.clone(),
+            feature_mismatch: health.feature_mismatch,
+            effective_sample_size: health.effective_sample_size.clone(),
+            dual_value: health.dual_value,
+            solver_evaluations: u32::try_from(health.solver_evaluations).unwrap_or(u32::MAX),
+            solver_ok: health.solver_converged,
+            message: health.reason.clone().unwrap_or_default(),
+            kappa: health.kappa.clone(),
+            exploration: health.exploration.clone(),
+            eta: health.eta.clone(),
+            xi: health.xi.clone(),
+        }
+    }
+
+    fn save(&self) -> Result<(), NodeError> {
+        if let Some(path) = self.config.checkpoint_path() {
+            checkpoint::save_document(
+                &path,
+                NODE_CHECKPOINT_FORMAT,
+                NODE_CHECKPOINT_VERSION,
+                &Body {
+                    config: &self.config,
+                    state: &self.state,
+                },
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The answers must pass the executor's own check of `PrimitiveParameters` (distinct joint
+/// names, 2 omega values per joint, a positive duration): better refused at start than at
+/// every message.
+fn check_answers(config: &NodeConfig) -> Result<(), NodeError> {
+    let sample = PrimitiveParameters {
+        omega: config.initial_mean.clone(),
+        joint_names: config.joint_names.clone(),
+        duration: config.primitive_duration_s,
+        ..PrimitiveParameters::default()
+    };
+    sample.validate().map_err(|e| {
+        NodeError::Config(format!(
+            "joint_names / initial_mean / primitive_duration_s: {e}"
+        ))
+    })
+}
+
+/// Reads a node checkpoint and checks it belongs to this configuration: same parameters (but
+/// `checkpoint_dir`, which may move), and a learner of the algorithm, shape and hyper-parameters
+/// a fresh one (`fresh`) would have.
+fn load(path: &Path, config: &NodeConfig, fresh: &Policy) -> Result<State, NodeError> {
+    let body: Body<NodeConfig, State> =
+        checkpoint::load_document(path, NODE_CHECKPOINT_FORMAT, NODE_CHECKPOINT_VERSION)?;
+    let differences = differences(&body.config, config);
+    if !differences.is_empty() {
+        return Err(NodeError::CheckpointParameters {
+            path: path.to_path_buf(),
+            differences: differences.join(", "),
+        });
+    }
+    if body.state.policy.kind() != fresh.kind() {
+        return Err(checkpoint::corrupt(
+            path,
+            "its learner does not match the parameters it was written with",
+        )
+        .into());
+    }
+    body.state
+        .policy
+        .kind()
+        .2
+        .validate()
+        .map_err(|e| NodeError::from(checkpoint::corrupt(path, e)))?;
+    Ok(body.state)
+}
+
+/// `name: saved != given` for every parameter that differs, `checkpoint_dir` aside.
+fn differences(saved: &NodeConfig, given: &NodeConfig) -> Vec<String> {
+    fn walk(prefix: &str, saved: &Value, given: &Value, out: &mut Vec<String>) {
+        match (saved, given) {
+            (Value::Object(a), Value::Object(b)) => {
+                let keys: BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+                for key in keys {
+                    let name = format!("{prefix}{key}");
+                    if name == "checkpoint_dir" {
+                        continue;
+                    }
+                    let (x, y) = (
+                        a.get(key).unwrap_or(&Value::Null),
+                        b.get(key).unwrap_or(&Value::Null),
+                    );
+                    walk(&format!("{name}."), x, y, out);
+                }
+            }
+            (a, b) if a != b => out.push(format!(
+                "{}: {a} in the checkpoint, {b} now",
+                prefix.trim_end_matches('.')
+            )),
+            _ => {}
+        }
+    }
+    let mut out = Vec::new();
+    match (serde_json::to_value(saved), serde_json::to_value(given)) {
+        (Ok(a), Ok(b)) => walk("", &a, &b, &mut out),
+        (a, b) => out.push(format!(
+            "parameters not comparable ({:?}, {:?})",
+            a.err(),
+            b.err()
+        )),
+    }
+    out
+}

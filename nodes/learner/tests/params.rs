@@ -1,0 +1,72 @@
+//! params/learner.yaml (compiled into the node) parses into the node's configuration and agrees
+//! with the assets the rest of the system uses: the demonstration and the URDF.
+
+use learner::HirepsConfig;
+use learner::node::{Algorithm, DEFAULT_PARAMS, NodeConfig};
+use ros_common::{NodeParams, ParamFile, RosArgs};
+use simulator::kinematics::DEFAULT_STICK_LINK;
+use simulator::{Demonstration, RobotModel, assets};
+
+fn config(args: &[&str]) -> anyhow::Result<NodeConfig> {
+    let file = ParamFile::parse("params/learner.yaml", DEFAULT_PARAMS)?;
+    let (args, _) = RosArgs::parse(args.iter().copied())?;
+    Ok(NodeParams::resolve("/learner", &[file], args.params()).deserialize()?)
+}
+
+#[test]
+fn params_file_matches_the_demonstration_and_the_urdf() -> anyhow::Result<()> {
+    let config = config(&[])?;
+    let demonstration = Demonstration::from_csv_str(assets::DEMONSTRATION)?;
+    assert_eq!(config.initial_mean, demonstration.omega().to_vec());
+    let robot = RobotModel::from_urdf_str(assets::URDF, DEFAULT_STICK_LINK)?;
+    let joints: Vec<&str> = robot.joint_names().collect();
+    assert_eq!(config.joint_names, joints);
+    assert_eq!(
+        config.primitive_duration_s,
+        demonstration.trajectory().duration()
+    );
+    assert_eq!(config.initial_std, [[0.05; 7], [0.25; 7]].concat());
+    assert_eq!(config.algorithm, Algorithm::TimeIndexed);
+    assert_eq!((config.steps, config.state_dim), (3, 2));
+    assert_eq!(config.option_spread, 0.3);
+    assert_eq!(config.hireps, HirepsConfig::hockey());
+    assert_eq!(config.checkpoint_dir, "");
+    Ok(())
+}
+
+/// The `hireps` group takes the hockey preset for each key it leaves out, and names a key it
+/// does not know.
+#[test]
+fn hireps_keys_override_the_hockey_preset_one_by_one() -> anyhow::Result<()> {
+    let config = config(&[
+        "--ros-args",
+        "-p",
+        "hireps.epsilon:=0.3",
+        "-p",
+        "algorithm:=episodic",
+        "-p",
+        "seed:=42",
+    ])?;
+    assert_eq!(
+        config.hireps,
+        HirepsConfig {
+            epsilon: 0.3,
+            ..HirepsConfig::hockey()
+        }
+    );
+    assert_eq!(config.algorithm, Algorithm::Episodic);
+    assert_eq!(config.seed, 42);
+    let e = config_error(&["--ros-args", "-p", "hireps.epsilonn:=0.3"]);
+    assert!(e.contains("epsilonn"), "{e}");
+    let e = config_error(&["--ros-args", "-p", "sed:=1"]);
+    assert!(e.contains("unknown parameter 'sed'"), "{e}");
+    let e = config_error(&["--ros-args", "-p", "algorithm:=greedy"]);
+    assert!(e.contains("greedy"), "{e}");
+    Ok(())
+}
+
+fn config_error(args: &[&str]) -> String {
+    config(args)
+        .map(|c| format!("{c:?}"))
+        .unwrap_or_else(|e| e.to_string())
+}

@@ -1,0 +1,47 @@
+# The learner node (nodes/learner): time-indexed HiREPS (or the episodic baseline) answering the
+# episode manager's DecisionRequest with PrimitiveParameters and learning from EpisodeResult.
+# Compiled into the node as its defaults; a --params-file or -p overrides single keys.
+# Run: learner --ros-args -p seed:=3 -p checkpoint_dir:=runs/learner
+# The same seed and values as `hockey train --in-process` take the same decisions.
+learner:
+  ros__parameters:
+    # time-indexed (one policy per strike, the paper's method) or episodic (one policy over
+    # the concatenated parameters of all strikes, the paper's baseline).
+    algorithm: time-indexed
+    # Seed of the learner's random draws (the run seed of the in-process run).
+    seed: 0
+    # Strikes per episode K and the state length (the target puck's x, y in m).
+    steps: 3
+    state_dim: 2
+    # The arm's joints in omega's order (urdf/lwr4plus_hockey.urdf); omega is 7 goal positions
+    # (rad), then 7 goal velocities (rad/s).
+    joint_names: [lwr_joint_1, lwr_joint_2, lwr_joint_3, lwr_joint_4, lwr_joint_5, lwr_joint_6, lwr_joint_7]
+    # Duration of one primitive: the demonstration's (params/demonstration.csv), s.
+    primitive_duration_s: 1.35
+    # Where the search starts, per strike: the demonstration's omega
+    # (`cargo run -- evaluate --print-demonstration`) ...
+    initial_mean: [0.0, -1.771328, 0.0, 0.901064, 0.0, -0.316069, 0.0,
+                   0.0, -0.4089499999999742, 0.0, -1.4241999999999853, 0.0, 2.0472999999999972, 0.0]
+    # ... with this exploration: 0.05 rad per goal position, 0.25 rad/s per goal velocity
+    # (the defaults of `hockey train --position-std --velocity-std`).
+    initial_std: [0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05,
+                  0.25, 0.25, 0.25, 0.25, 0.25, 0.25, 0.25]
+    # Random offset of each option's initial mean, in units of initial_std.
+    option_spread: 0.3
+    # HiREPS hyper-parameters (learner::HirepsConfig): the hockey preset. Every key is optional.
+    hireps:
+      epsilon: 0.5                  # KL bound per step
+      kappa: 1.0                    # entropy bound on the option responsibilities (nats)
+      kappa_mode: absolute          # or relative_to_current
+      options: 1                    # options per step
+      episodes_per_iteration: 50    # episodes between policy updates
+      reuse_iterations: 2           # iterations whose episodes enter an update
+      ridge: 1.0e-6
+      covariance_floor: 1.0e-6
+      state_dependent_options: true
+      final_state_distribution: false
+      max_solver_iterations: 500
+      kl_tolerance: 0.1
+    # Checkpoint directory ("" = none): the learner, its recorded episodes and the current
+    # episode's answers, written after every change; a restarted node resumes from it.
+    checkpoint_dir: ""
