@@ -3,7 +3,13 @@
 //! a transport). An episode is: reset, K decisions each followed by one primitive's execution and
 //! its step reward, then the final reward. Nothing here knows DDS.
 
-use learner::{Decision, EpisodeSample, HealthReport, Hireps, LearnerError, ProblemShape};
+pub mod remote;
+#[cfg(feature = "ros")]
+pub mod ros;
+
+use learner::{
+    Decision, EpisodeSample, Episodic, HealthReport, Hireps, LearnerError, ProblemShape,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -39,7 +45,10 @@ impl EpisodeError {
     /// Whether only this episode is lost (the world or a transport failed), rather than the
     /// run (the learner refused well-formed input).
     pub fn invalidates_episode_only(&self) -> bool {
-        matches!(self, EpisodeError::Task { .. } | EpisodeError::Policy { .. })
+        matches!(
+            self,
+            EpisodeError::Task { .. } | EpisodeError::Policy { .. }
+        )
     }
 }
 
@@ -83,6 +92,18 @@ impl Policy for Hireps {
 
     fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
         Ok(Hireps::record(self, episode)?)
+    }
+}
+
+/// The paper's episodic baseline: one decision on the concatenated parameters of all K steps,
+/// taken at the first step (see [`Episodic`]).
+impl Policy for Episodic {
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
+        Ok(Episodic::decide(self, k, state)?)
+    }
+
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        Ok(Episodic::record(self, episode)?)
     }
 }
 
@@ -178,16 +199,49 @@ pub fn train<T: Task>(
     policy: &mut dyn Policy,
     seed: u64,
     episodes: u64,
+    on_episode: impl FnMut(&T, Outcome<'_>),
+) -> Result<TrainingLog, EpisodeError> {
+    train_from(
+        task,
+        policy,
+        seed,
+        episodes,
+        Progress::default(),
+        on_episode,
+    )
+}
+
+/// Where a run stands: what a resumed run continues from.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Progress {
+    /// The index of the next episode to attempt.
+    pub next_episode: u64,
+    /// Valid episodes so far.
+    pub valid: u64,
+    /// Invalid episodes so far.
+    pub invalid: u64,
+}
+
+/// [`train`] continuing from `progress` (of an interrupted run with the same seed): episode
+/// indices, and so worlds, go on where they stopped; the log holds the new episodes only.
+/// `on_episode` is called after each attempt, when the progress it could persist has moved on.
+pub fn train_from<T: Task>(
+    task: &mut T,
+    policy: &mut dyn Policy,
+    seed: u64,
+    episodes: u64,
+    mut progress: Progress,
     mut on_episode: impl FnMut(&T, Outcome<'_>),
 ) -> Result<TrainingLog, EpisodeError> {
     let mut log = TrainingLog {
-        records: Vec::with_capacity(episodes as usize),
+        records: Vec::with_capacity(episodes.saturating_sub(progress.valid) as usize),
         invalid: Vec::new(),
     };
-    let mut episode = 0;
-    while (log.records.len() as u64) < episodes {
+    while progress.valid < episodes {
+        let episode = progress.next_episode;
         let mut rng = episode_rng(seed, episode);
         task.begin_episode(episode);
+        progress.next_episode += 1;
         match play_episode(task, policy, &mut rng) {
             Ok(sample) => {
                 let update = policy.record(sample.clone())?;
@@ -196,6 +250,7 @@ pub fn train<T: Task>(
                     sample,
                     update,
                 };
+                progress.valid += 1;
                 on_episode(task, Outcome::Valid(&record));
                 log.records.push(record);
             }
@@ -204,75 +259,15 @@ pub fn train<T: Task>(
                     episode,
                     reason: e.to_string(),
                 };
+                progress.invalid += 1;
                 on_episode(task, Outcome::Invalid(&invalid));
                 log.invalid.push(invalid);
-                if log.invalid.len() as u64 > episodes.max(10) {
+                if progress.invalid > episodes.max(10) {
                     return Err(e);
                 }
             }
             Err(other) => return Err(other),
         }
-        episode += 1;
     }
     Ok(log)
-}
-
-/// A K-step task seen as one decision (episodic HiREPS, the paper's baseline): omega is the
-/// concatenation of the K primitives' parameters, the state is s_1, the step reward is the sum of
-/// the K step rewards, and the final state and reward are those of the inner task.
-pub struct Concatenated<T> {
-    inner: T,
-}
-
-impl<T: Task> Concatenated<T> {
-    /// Wraps `inner`.
-    pub fn new(inner: T) -> Self {
-        Self { inner }
-    }
-
-    /// The wrapped task.
-    pub fn inner(&self) -> &T {
-        &self.inner
-    }
-}
-
-impl<T: Task> Task for Concatenated<T> {
-    fn shape(&self) -> ProblemShape {
-        let inner = self.inner.shape();
-        ProblemShape {
-            steps: 1,
-            state_dim: inner.state_dim,
-            omega_dim: inner.steps * inner.omega_dim,
-        }
-    }
-
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
-        self.inner.reset(rng)
-    }
-
-    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, String> {
-        if k != 0 {
-            return Err(format!("the concatenated task has one step, got step {k}"));
-        }
-        let inner = self.inner.shape();
-        if omega.len() != inner.steps * inner.omega_dim {
-            return Err(format!(
-                "omega has {} values, expected {}",
-                omega.len(),
-                inner.steps * inner.omega_dim
-            ));
-        }
-        let mut reward = 0.0;
-        let mut next_state = Vec::new();
-        for (j, part) in omega.chunks_exact(inner.omega_dim).enumerate() {
-            let t = self.inner.step(j, part)?;
-            reward += t.reward;
-            next_state = t.next_state;
-        }
-        Ok(Transition { reward, next_state })
-    }
-
-    fn final_reward(&self, final_state: &[f64]) -> f64 {
-        self.inner.final_reward(final_state)
-    }
 }

@@ -1,0 +1,1051 @@
+//! The episode loop's [`Task`] and [`Policy`] when world and learner are other nodes: the
+//! sequencing of `docs/nodes.md` over a small [`Link`] (send a message, receive the next one
+//! within a timeout, call the reset service). The DDS adapter implements [`Link`]; tests use an
+//! in-memory one. No DDS here.
+//!
+//! Robustness rules: every wait ends at a deadline; messages are matched by their
+//! `(episode, step)` labels and stamps, so a repeated, late or foreign message is never taken
+//! for the one awaited; a failed step invalidates only its episode.
+
+use std::cell::RefCell;
+use std::collections::{BTreeMap, VecDeque};
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+use hockey_msgs::Validate;
+use hockey_msgs::builtin_interfaces::Time;
+use hockey_msgs::geometry_msgs::{Point, PointStamped};
+use hockey_msgs::msg::{
+    DecisionRequest, EpisodeResult, ExecutorStatus, PrimitiveParameters, StrikeResult,
+};
+use hockey_msgs::srv::{ResetPuckRequest, ResetPuckResponse};
+use hockey_msgs::std_msgs::Header;
+use learner::{Decision, EpisodeSample, HealthReport, ProblemShape};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use simulator::reward::{RewardZones, strike_reward};
+
+use crate::{EpisodeError, InvalidEpisode, Policy, Task, Transition};
+
+/// A message the episode manager receives.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Inbound {
+    /// The learner's answer to a decision request.
+    Primitive(PrimitiveParameters),
+    /// The referee's (simulator's) outcome of a strike.
+    Strike(StrikeResult),
+    /// What the executor did with a primitive.
+    Executor(ExecutorStatus),
+    /// A state observation: the target puck.
+    Target(PointStamped),
+    /// An observation of the control puck (used by the tracker referee).
+    Control(PointStamped),
+}
+
+/// A message the episode manager publishes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outbound {
+    /// Asks the learner for step `k`'s primitive.
+    Decision(DecisionRequest),
+    /// The manager's account of one strike (with its reward).
+    Strike(StrikeResult),
+    /// One finished (or failed) episode.
+    Episode(EpisodeResult),
+}
+
+/// The transport under the remote task and policy.
+pub trait Link {
+    /// Publishes `message`.
+    fn send(&mut self, message: Outbound) -> Result<(), String>;
+    /// The next received message, or `None` once `timeout` has passed without one.
+    fn receive(&mut self, timeout: Duration) -> Option<Inbound>;
+    /// Calls the reset service; the error says why there was no answer in `timeout`.
+    fn reset_puck(
+        &mut self,
+        request: ResetPuckRequest,
+        timeout: Duration,
+    ) -> Result<ResetPuckResponse, String>;
+    /// The time to stamp outgoing messages with (simulation time under `use_sim_time`).
+    fn now(&self) -> Time;
+}
+
+/// How long the manager waits for each answer (wall-clock seconds). A stalled `/clock`, a dead
+/// node or a camera that stopped sending all end in one of these.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timeouts {
+    /// For the reset service's answer (on the real robot: the operator placing the puck).
+    pub reset_s: f64,
+    /// For the learner's primitive parameters.
+    pub decision_s: f64,
+    /// For the strike result after the primitive was sent (trajectory plus the pucks' slide).
+    pub strike_s: f64,
+    /// For a state observation stamped after the reset or the strike.
+    pub state_s: f64,
+}
+
+impl Default for Timeouts {
+    fn default() -> Self {
+        Self {
+            reset_s: 10.0,
+            decision_s: 10.0,
+            strike_s: 30.0,
+            state_s: 5.0,
+        }
+    }
+}
+
+impl Timeouts {
+    /// Checks that every timeout is finite and positive; the error names the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let keys = [
+            ("timeouts.reset_s", self.reset_s),
+            ("timeouts.decision_s", self.decision_s),
+            ("timeouts.strike_s", self.strike_s),
+            ("timeouts.state_s", self.state_s),
+        ];
+        match keys.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            Some((key, value)) => Err(format!("{key} = {value}: expected a finite number > 0")),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Who judges a strike: how it ended, the smallest puck gap, whether the target is in play.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RefereeConfig {
+    /// `simulator`: the simulator's `~/strike_result` (exact, every physics step). `tracker`:
+    /// judged here from the tracked puck positions (a real arm and camera, no simulator).
+    pub source: RefereeSource,
+    /// Puck radius (m): the gap is centre distance minus two radii.
+    pub puck_radius_m: f64,
+    /// A puck is at rest once it moved less than this (m) ...
+    pub rest_tolerance_m: f64,
+    /// ... over this long (s, of observation stamps).
+    pub rest_time_s: f64,
+    /// The play area (m, world frame): a target puck outside it is out of play.
+    pub area_min_xy_m: [f64; 2],
+    /// Upper corner of the play area (m).
+    pub area_max_xy_m: [f64; 2],
+}
+
+/// See [`RefereeConfig::source`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RefereeSource {
+    /// The simulator's strike results.
+    Simulator,
+    /// The tracked pucks.
+    Tracker,
+}
+
+impl Default for RefereeConfig {
+    fn default() -> Self {
+        Self {
+            source: RefereeSource::Simulator,
+            puck_radius_m: 0.038,
+            rest_tolerance_m: 0.003,
+            rest_time_s: 0.5,
+            area_min_xy_m: [-0.5, -1.6],
+            area_max_xy_m: [3.5, 1.6],
+        }
+    }
+}
+
+/// Judges one strike from puck observations: the tracker referee.
+#[derive(Debug, Clone)]
+struct TrackedStrike {
+    since: Time,
+    min_gap_m: f64,
+    /// The newest observation of each puck.
+    target: Option<PointStamped>,
+    control: Option<PointStamped>,
+    /// Where each puck was when it last moved more than the tolerance, and when.
+    target_still_since: Option<(Time, [f64; 2])>,
+    control_still_since: Option<(Time, [f64; 2])>,
+}
+
+impl TrackedStrike {
+    fn new(since: Time) -> Self {
+        Self {
+            since,
+            min_gap_m: f64::INFINITY,
+            target: None,
+            control: None,
+            target_still_since: None,
+            control_still_since: None,
+        }
+    }
+
+    /// Takes one observation (older than the strike's start, or not finite: ignored).
+    fn observe(&mut self, config: &RefereeConfig, target: bool, seen: PointStamped) {
+        if seen.header.stamp < self.since || seen.validate().is_err() {
+            return;
+        }
+        let xy = point_xy(&seen.point);
+        let still = if target {
+            &mut self.target_still_since
+        } else {
+            &mut self.control_still_since
+        };
+        match still {
+            Some((_, anchor))
+                if (xy[0] - anchor[0]).hypot(xy[1] - anchor[1]) <= config.rest_tolerance_m => {}
+            _ => *still = Some((seen.header.stamp, xy)),
+        }
+        if target {
+            self.target = Some(seen);
+        } else {
+            self.control = Some(seen);
+        }
+        if let (Some(t), Some(c)) = (&self.target, &self.control) {
+            let distance = (t.point.x - c.point.x).hypot(t.point.y - c.point.y);
+            self.min_gap_m = self
+                .min_gap_m
+                .min((distance - 2.0 * config.puck_radius_m).max(0.0));
+        }
+    }
+
+    /// The result once both pucks rested for `rest_time_s`, after `min_duration_s`.
+    fn settled(&self, config: &RefereeConfig, min_duration_s: f64) -> Option<StrikeResult> {
+        let (target, control) = (self.target.as_ref()?, self.control.as_ref()?);
+        let newest = target.header.stamp.max(control.header.stamp);
+        let elapsed = |from: Time| (newest.as_nanos() - from.as_nanos()) as f64 * 1e-9;
+        let rested = |still: &Option<(Time, [f64; 2])>| {
+            still.is_some_and(|(since, _)| elapsed(since) >= config.rest_time_s)
+        };
+        if elapsed(self.since) < min_duration_s
+            || !rested(&self.target_still_since)
+            || !rested(&self.control_still_since)
+        {
+            return None;
+        }
+        let [x, y] = point_xy(&target.point);
+        let in_play = (config.area_min_xy_m[0]..=config.area_max_xy_m[0]).contains(&x)
+            && (config.area_min_xy_m[1]..=config.area_max_xy_m[1]).contains(&y);
+        Some(StrikeResult {
+            header: Header {
+                stamp: newest,
+                frame_id: target.header.frame_id.clone(),
+            },
+            min_distance: if self.min_gap_m.is_finite() {
+                self.min_gap_m
+            } else {
+                0.0
+            },
+            target_final: target.point,
+            control_final: control.point,
+            target_in_play: in_play,
+            valid: true,
+            ..StrikeResult::default()
+        })
+    }
+}
+
+fn seconds(s: f64) -> Duration {
+    Duration::from_secs_f64(s)
+}
+
+fn point_xy(p: &Point) -> [f64; 2] {
+    [p.x, p.y]
+}
+
+/// The shared state of [`RemoteWorld`] and [`RemoteLearner`]: the link, the labels of the
+/// episode in flight, and what has arrived but was not yet asked for.
+struct Session<L> {
+    link: L,
+    timeouts: Timeouts,
+    shape: ProblemShape,
+    zones: RewardZones,
+    referee: RefereeConfig,
+    /// With the tracker referee: the strike being judged, and the stamp of the last state.
+    tracked: Option<TrackedStrike>,
+    last_state_stamp: Time,
+    /// Duration of the last primitive the learner sent (s).
+    last_primitive_duration_s: f64,
+    /// Episode in flight (from [`Task::begin_episode`]).
+    episode: u64,
+    /// The step whose primitive was last asked for, in the episode in flight.
+    step_in_flight: Option<u32>,
+    /// Something happened that no correct run produces (a strike nobody asked for): the
+    /// episode in flight cannot be trusted.
+    anomaly: Option<String>,
+    /// Seed of its reset draw.
+    reset_seed: u64,
+    /// Valid episode results published so far.
+    episodes_recorded: u64,
+    /// Target puck observations not yet consumed, oldest first.
+    targets: VecDeque<PointStamped>,
+    primitives: BTreeMap<(u64, u32), PrimitiveParameters>,
+    strikes: BTreeMap<(u64, u32), StrikeResult>,
+    rejections: BTreeMap<(u64, u32), ExecutorStatus>,
+    /// Of the episode in flight: start, last referee result, whether the target is in play.
+    target_initial: Point,
+    last_strike: Option<StrikeResult>,
+    target_in_play: bool,
+}
+
+/// Observations kept while waiting: at 30 Hz this is minutes of camera frames.
+const MAX_QUEUED_TARGETS: usize = 4096;
+
+impl<L: Link> Session<L> {
+    /// Files one received message; messages of finished episodes are dropped.
+    fn file(&mut self, message: Inbound) {
+        let current = |episode: u64| episode >= self.episode;
+        match message {
+            Inbound::Primitive(p) if current(p.episode) => {
+                self.primitives.insert((p.episode, p.step), p);
+            }
+            Inbound::Strike(s) if current(s.episode) => {
+                let asked = s.episode == self.episode
+                    && self.step_in_flight.is_some_and(|step| s.step <= step);
+                if s.episode == self.episode && !asked && self.anomaly.is_none() {
+                    // E.g. a restarted executor replaying an old command: the world moved
+                    // without a decision, so no reward of this episode can be trusted.
+                    self.anomaly = Some(format!(
+                        "a strike ran that was not asked for (step {}; asked up to {:?})",
+                        s.step, self.step_in_flight
+                    ));
+                }
+                self.strikes.insert((s.episode, s.step), s);
+            }
+            Inbound::Executor(e)
+                if current(e.episode) && e.status == ExecutorStatus::STATUS_REJECTED =>
+            {
+                self.rejections.insert((e.episode, e.step), e);
+            }
+            Inbound::Target(t) => {
+                if let Some(strike) = self.tracked.as_mut() {
+                    strike.observe(&self.referee, true, t.clone());
+                }
+                if self.targets.len() == MAX_QUEUED_TARGETS {
+                    self.targets.pop_front();
+                }
+                self.targets.push_back(t);
+            }
+            Inbound::Control(c) => {
+                if let Some(strike) = self.tracked.as_mut() {
+                    strike.observe(&self.referee, false, c);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Receives until `found` returns a value or `timeout` passes.
+    fn wait_for<T>(
+        &mut self,
+        timeout: Duration,
+        mut found: impl FnMut(&mut Self) -> Option<T>,
+    ) -> Option<T> {
+        let deadline = Instant::now() + timeout;
+        loop {
+            if let Some(value) = found(self) {
+                return Some(value);
+            }
+            let left = deadline.checked_duration_since(Instant::now())?;
+            if let Some(message) = self.link.receive(left) {
+                self.file(message);
+            }
+        }
+    }
+
+    /// The first valid target observation stamped at or after `since`; older ones are dropped.
+    fn target_since(&mut self, since: Time, what: &str) -> Result<[f64; 2], String> {
+        let timeout = seconds(self.timeouts.state_s);
+        self.wait_for(timeout, |session| {
+            while let Some(t) = session.targets.pop_front() {
+                if t.header.stamp >= since && t.validate().is_ok() {
+                    session.last_state_stamp = t.header.stamp;
+                    return Some(point_xy(&t.point));
+                }
+            }
+            None
+        })
+        .ok_or_else(|| {
+            format!(
+                "no target puck observation stamped at or after {:.3} s ({what}) within {} s",
+                since.as_secs_f64(),
+                self.timeouts.state_s
+            )
+        })
+    }
+
+    fn header(&self) -> Header {
+        Header {
+            stamp: self.link.now(),
+            frame_id: "world".into(),
+        }
+    }
+
+    fn forget_episode(&mut self) {
+        let episode = self.episode;
+        self.primitives.retain(|(e, _), _| *e >= episode);
+        self.strikes.retain(|(e, _), _| *e >= episode);
+        self.rejections.retain(|(e, _), _| *e >= episode);
+    }
+}
+
+/// Both halves of the remote loop, sharing one session: pass [`RemoteWorld`] as the task and
+/// [`RemoteLearner`] as the policy to [`crate::train`].
+pub fn remote_pair<L: Link>(
+    link: L,
+    shape: ProblemShape,
+    zones: RewardZones,
+    referee: RefereeConfig,
+    timeouts: Timeouts,
+) -> (RemoteWorld<L>, RemoteLearner<L>) {
+    let session = Rc::new(RefCell::new(Session {
+        link,
+        timeouts,
+        shape,
+        zones,
+        referee,
+        tracked: None,
+        last_state_stamp: Time::default(),
+        last_primitive_duration_s: 0.0,
+        episode: 0,
+        step_in_flight: None,
+        anomaly: None,
+        reset_seed: 0,
+        episodes_recorded: 0,
+        targets: VecDeque::new(),
+        primitives: BTreeMap::new(),
+        strikes: BTreeMap::new(),
+        rejections: BTreeMap::new(),
+        target_initial: Point::default(),
+        last_strike: None,
+        target_in_play: true,
+    }));
+    (
+        RemoteWorld {
+            session: Rc::clone(&session),
+        },
+        RemoteLearner { session },
+    )
+}
+
+/// The world as other nodes provide it: the simulator's (or operator's) reset, the executor and
+/// arm, the referee's strike results and the state observations.
+pub struct RemoteWorld<L> {
+    session: Rc<RefCell<Session<L>>>,
+}
+
+/// The learner node, asked over the link.
+pub struct RemoteLearner<L> {
+    session: Rc<RefCell<Session<L>>>,
+}
+
+impl<L: Link> RemoteWorld<L> {
+    /// Publishes the result of an episode that failed, so that everyone (the recorder, the
+    /// launcher) sees it; the learner ignores it.
+    pub fn publish_invalid(&self, invalid: &InvalidEpisode) -> Result<(), String> {
+        let mut s = self.session.borrow_mut();
+        let state_dim = s.shape.state_dim;
+        let message = EpisodeResult {
+            header: s.header(),
+            episode: invalid.episode,
+            seed: s.reset_seed,
+            target_initial: s.target_initial,
+            target_final: s.target_initial,
+            state_dim: state_dim as u32,
+            states: vec![0.0; state_dim],
+            omega_dim: s.shape.omega_dim as u32,
+            valid: false,
+            failure_reason: invalid.reason.clone(),
+            ..EpisodeResult::default()
+        };
+        s.link.send(Outbound::Episode(message))
+    }
+
+    /// Runs `f` on the link (e.g. to read its statistics).
+    pub fn with_link<T>(&self, f: impl FnOnce(&L) -> T) -> T {
+        f(&self.session.borrow().link)
+    }
+}
+
+impl<L: Link> Task for RemoteWorld<L> {
+    fn shape(&self) -> ProblemShape {
+        self.session.borrow().shape
+    }
+
+    fn begin_episode(&mut self, episode: u64) {
+        let mut s = self.session.borrow_mut();
+        s.episode = episode;
+        s.step_in_flight = None;
+        s.anomaly = None;
+        s.forget_episode();
+        s.last_strike = None;
+        s.target_in_play = true;
+    }
+
+    /// Draws the reset seed from the episode's generator (as the in-process hockey task does),
+    /// asks for the reset and waits for the first observation after it.
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+        let mut s = self.session.borrow_mut();
+        s.reset_seed = rng.random();
+        let request = ResetPuckRequest {
+            sample: true,
+            x: 0.0,
+            y: 0.0,
+            seed: s.reset_seed,
+            episode: s.episode,
+        };
+        let timeout = seconds(s.timeouts.reset_s);
+        let response = s.link.reset_puck(request, timeout)?;
+        if !response.success {
+            return Err(format!("reset refused: {}", response.message));
+        }
+        s.target_initial = response.position;
+        Ok(s.target_since(response.stamp, "after the reset")?.to_vec())
+    }
+
+    /// Waits for the referee's result of strike `k` (the learner sent the primitive to the
+    /// executor itself), then for the state after it.
+    fn step(&mut self, k: usize, _omega: &[f64]) -> Result<Transition, String> {
+        let mut s = self.session.borrow_mut();
+        let key = (s.episode, k as u32);
+        let timeout = seconds(s.timeouts.strike_s);
+        if s.referee.source == RefereeSource::Tracker {
+            let since = s.last_state_stamp;
+            s.tracked = Some(TrackedStrike::new(since));
+            // What arrived since the state was taken belongs to this strike.
+            let queued: Vec<PointStamped> = s.targets.drain(..).collect();
+            for t in queued {
+                s.file(Inbound::Target(t));
+            }
+        }
+        let min_duration_s = s.last_primitive_duration_s;
+        let answer = s.wait_for(timeout, |s| {
+            if let Some(rejection) = s.rejections.remove(&key) {
+                return Some(Err(format!(
+                    "the executor rejected the primitive: {}",
+                    rejection.reason
+                )));
+            }
+            match &s.tracked {
+                Some(strike) => strike.settled(&s.referee, min_duration_s).map(|mut r| {
+                    (r.episode, r.step) = key;
+                    Ok(r)
+                }),
+                None => s.strikes.remove(&key).map(Ok),
+            }
+        });
+        s.tracked = None;
+        if let Some(anomaly) = s.anomaly.clone() {
+            return Err(anomaly);
+        }
+        let result = match answer {
+            Some(result) => result?,
+            None => {
+                return Err(format!(
+                    "no strike result for episode {} step {k} within {} s",
+                    key.0, s.timeouts.strike_s
+                ));
+            }
+        };
+        result
+            .validate()
+            .map_err(|e| format!("strike result: {e}"))?;
+        if !result.valid {
+            return Err(format!("strike failed: {}", result.failure_reason));
+        }
+        let reward = strike_reward(result.min_distance);
+        s.target_in_play = result.target_in_play;
+        let next_state = if result.target_in_play {
+            s.target_since(result.header.stamp, "after the strike")?
+        } else {
+            // Out of play: nothing left to observe; its zone reward is 0 whatever is seen.
+            point_xy(&result.target_final)
+        };
+        let ours = StrikeResult {
+            header: s.header(),
+            reward,
+            ..result.clone()
+        };
+        s.last_strike = Some(result);
+        s.link.send(Outbound::Strike(ours))?;
+        Ok(Transition {
+            reward,
+            next_state: next_state.to_vec(),
+        })
+    }
+
+    /// The zone of where the referee saw the target puck end (not of the observed state).
+    fn final_reward(&self, _final_state: &[f64]) -> f64 {
+        let s = self.session.borrow();
+        match (&s.last_strike, s.target_in_play) {
+            (Some(last), true) => f64::from(s.zones.zone_reward(point_xy(&last.target_final))),
+            _ => 0.0,
+        }
+    }
+}
+
+impl<L: Link> RemoteLearner<L> {
+    /// Continues a run whose first `valid` episodes the learner has already been sent.
+    pub fn resume_after(&mut self, valid: u64) {
+        self.session.borrow_mut().episodes_recorded = valid;
+    }
+}
+
+impl<L: Link> Policy for RemoteLearner<L> {
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
+        let mut s = self.session.borrow_mut();
+        let policy_error = |message: String| EpisodeError::Policy { step: k, message };
+        // File what has arrived while the previous step is still the one in flight, so that a
+        // strike nobody asked for is seen as such.
+        while let Some(message) = s.link.receive(Duration::ZERO) {
+            s.file(message);
+        }
+        if let Some(anomaly) = s.anomaly.clone() {
+            return Err(EpisodeError::Task {
+                step: k,
+                message: anomaly,
+            });
+        }
+        s.step_in_flight = Some(k as u32);
+        let request = DecisionRequest {
+            header: s.header(),
+            episode: s.episode,
+            step: k as u32,
+            state: state.to_vec(),
+            episodes_recorded: s.episodes_recorded,
+        };
+        let key = (request.episode, request.step);
+        s.link
+            .send(Outbound::Decision(request))
+            .map_err(policy_error)?;
+        let timeout = seconds(s.timeouts.decision_s);
+        let omega_dim = s.shape.omega_dim;
+        let primitive = s
+            .wait_for(timeout, |s| s.primitives.remove(&key))
+            .ok_or_else(|| {
+                policy_error(format!(
+                    "no primitive parameters for episode {} step {k} within {} s",
+                    key.0, s.timeouts.decision_s
+                ))
+            })?;
+        primitive
+            .validate()
+            .map_err(|e| policy_error(format!("primitive parameters: {e}")))?;
+        s.last_primitive_duration_s = primitive.duration;
+        if primitive.omega.len() != omega_dim {
+            return Err(policy_error(format!(
+                "primitive parameters have {} values, expected {omega_dim}",
+                primitive.omega.len()
+            )));
+        }
+        Ok(Decision {
+            option: primitive.option as usize,
+            omega: primitive.omega,
+        })
+    }
+
+    /// Publishes the episode result; the learner node reports its updates on its own topic.
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        let mut s = self.session.borrow_mut();
+        let step = episode.options.len();
+        let final_xy = s
+            .last_strike
+            .as_ref()
+            .map_or(point_xy(&s.target_initial), |r| point_xy(&r.target_final));
+        let message = EpisodeResult {
+            header: s.header(),
+            episode: s.episode,
+            seed: s.reset_seed,
+            strike_rewards: episode.step_rewards.clone(),
+            zone_reward: episode.final_reward,
+            reward: episode.total_reward(),
+            target_initial: s.target_initial,
+            target_final: Point {
+                x: final_xy[0],
+                y: final_xy[1],
+                z: s.target_initial.z,
+            },
+            state_dim: s.shape.state_dim as u32,
+            states: episode.states.concat(),
+            omega_dim: s.shape.omega_dim as u32,
+            omegas: episode.omegas.concat(),
+            options: episode.options.iter().map(|&o| o as u32).collect(),
+            valid: true,
+            failure_reason: String::new(),
+        };
+        s.link
+            .send(Outbound::Episode(message))
+            .map_err(|message| EpisodeError::Policy { step, message })?;
+        s.episodes_recorded += 1;
+        Ok(None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use learner::{Hireps, HirepsConfig, InitialPolicy};
+
+    use super::*;
+    use crate::{Outcome, train};
+
+    const SHAPE: ProblemShape = ProblemShape {
+        steps: 3,
+        state_dim: 2,
+        omega_dim: 2,
+    };
+
+    fn zones() -> RewardZones {
+        RewardZones {
+            base_xy_m: [0.0, 0.0],
+            edges_m: vec![1.4, 1.8, 2.2, 2.6],
+        }
+    }
+
+    /// A toy world: omega moves the puck by (omega_0, omega_1) * 0.3; the gap is how far
+    /// omega_1 is from 0.1. Out of play beyond 3 m.
+    fn toy_strike(target: [f64; 2], omega: &[f64]) -> ([f64; 2], f64, bool) {
+        let next = [target[0] + 0.3 * omega[0], target[1] + 0.3 * omega[1]];
+        let in_play = next[0].hypot(next[1]) < 3.0;
+        (next, (omega[1] - 0.1).abs(), in_play)
+    }
+
+    fn start_from_seed(seed: u64) -> [f64; 2] {
+        let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+        [1.2 + 0.1 * rng.random::<f64>(), 0.1 * rng.random::<f64>()]
+    }
+
+    /// The same toy world in process.
+    struct ToyTask {
+        target: [f64; 2],
+        in_play: bool,
+    }
+
+    impl Task for ToyTask {
+        fn shape(&self) -> ProblemShape {
+            SHAPE
+        }
+
+        fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+            self.target = start_from_seed(rng.random());
+            self.in_play = true;
+            Ok(self.target.to_vec())
+        }
+
+        fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, String> {
+            let (next, gap, in_play) = toy_strike(self.target, omega);
+            self.target = next;
+            self.in_play = in_play;
+            Ok(Transition {
+                reward: strike_reward(gap),
+                next_state: next.to_vec(),
+            })
+        }
+
+        fn final_reward(&self, _final_state: &[f64]) -> f64 {
+            if self.in_play {
+                f64::from(zones().zone_reward(self.target))
+            } else {
+                0.0
+            }
+        }
+    }
+
+    fn learner() -> Hireps {
+        let config = HirepsConfig {
+            options: 2,
+            episodes_per_iteration: 10,
+            ..HirepsConfig::default()
+        };
+        let initial = InitialPolicy {
+            mean: vec![0.5, 0.0],
+            std: vec![0.3, 0.3],
+            option_spread: 0.3,
+        };
+        Hireps::new(config, SHAPE, &initial, 7).unwrap()
+    }
+
+    /// The other nodes, in memory: a learner answering decision requests (only once it has
+    /// the results the request counts), an executor + simulator running the toy world, and a
+    /// stream of stale and foreign messages mixed in. `drop_primitive_of` loses one answer.
+    struct FakeNodes {
+        learner: Hireps,
+        recorded: u64,
+        target: [f64; 2],
+        episode: u64,
+        strikes: u32,
+        time_ns: i64,
+        inbox: VecDeque<Inbound>,
+        pending: Vec<DecisionRequest>,
+        published: Vec<Outbound>,
+        drop_primitive_of: Option<(u64, u32)>,
+        /// Runs this step's trajectory twice (a restarted executor replaying it).
+        replay_strike_of: Option<(u64, u32)>,
+    }
+
+    impl FakeNodes {
+        fn new() -> Self {
+            Self {
+                learner: learner(),
+                recorded: 0,
+                target: [0.0; 2],
+                episode: 0,
+                strikes: 0,
+                time_ns: 0,
+                inbox: VecDeque::new(),
+                pending: Vec::new(),
+                published: Vec::new(),
+                drop_primitive_of: None,
+                replay_strike_of: None,
+            }
+        }
+
+        fn stamp(&mut self, advance_ns: i64) -> Time {
+            self.time_ns += advance_ns;
+            Time::from_nanos(self.time_ns).unwrap()
+        }
+
+        fn target_msg(&self, stamp: Time, xy: [f64; 2]) -> Inbound {
+            Inbound::Target(PointStamped {
+                header: Header {
+                    stamp,
+                    frame_id: "world".into(),
+                },
+                point: Point {
+                    x: xy[0],
+                    y: xy[1],
+                    z: 0.0125,
+                },
+            })
+        }
+
+        fn answer_pending(&mut self) {
+            let ready: Vec<DecisionRequest> = self
+                .pending
+                .extract_if(.., |r| r.episodes_recorded <= self.recorded)
+                .collect();
+            for request in ready {
+                let decision = self.learner.decide(request.step as usize, &request.state);
+                let decision = decision.unwrap();
+                if self.drop_primitive_of == Some((request.episode, request.step)) {
+                    continue;
+                }
+                // A stale answer of an older episode first: must be ignored.
+                if let Some(older) = request.episode.checked_sub(1) {
+                    self.inbox
+                        .push_back(Inbound::Primitive(PrimitiveParameters {
+                            episode: older,
+                            step: request.step,
+                            omega: vec![9.0, 9.0],
+                            ..PrimitiveParameters::default()
+                        }));
+                }
+                let primitive = PrimitiveParameters {
+                    episode: request.episode,
+                    step: request.step,
+                    option: decision.option as u32,
+                    omega: decision.omega.clone(),
+                    joint_names: vec!["j".into()],
+                    duration: 1.0,
+                    ..PrimitiveParameters::default()
+                };
+                self.inbox.push_back(Inbound::Primitive(primitive));
+                // The executor sends it on; the simulator strikes (twice if replayed).
+                let replays =
+                    1 + usize::from(self.replay_strike_of == Some((request.episode, request.step)));
+                for _ in 0..replays {
+                    self.strike(&decision.omega);
+                }
+            }
+        }
+
+        fn strike(&mut self, omega: &[f64]) {
+            let (next, gap, in_play) = toy_strike(self.target, omega);
+            let before = self.stamp(1_000_000);
+            // An observation during the strike: older than its result, must be skipped.
+            let moving = self.target_msg(before, [5.0, 5.0]);
+            self.inbox.push_back(moving);
+            self.target = next;
+            let end = self.stamp(500_000_000);
+            self.inbox.push_back(Inbound::Strike(StrikeResult {
+                header: Header {
+                    stamp: end,
+                    frame_id: "world".into(),
+                },
+                episode: self.episode,
+                step: self.strikes,
+                min_distance: gap,
+                reward: strike_reward(gap),
+                target_final: Point {
+                    x: next[0],
+                    y: next[1],
+                    z: 0.0125,
+                },
+                target_in_play: in_play,
+                valid: true,
+                ..StrikeResult::default()
+            }));
+            self.strikes += 1;
+            let observed = self.target_msg(end, next);
+            self.inbox.push_back(observed);
+        }
+    }
+
+    impl Link for FakeNodes {
+        fn send(&mut self, message: Outbound) -> Result<(), String> {
+            match &message {
+                Outbound::Decision(request) => self.pending.push(request.clone()),
+                Outbound::Episode(result) if result.valid => {
+                    let k = result.options.len();
+                    let sample = EpisodeSample {
+                        states: result.states.chunks(2).map(<[f64]>::to_vec).collect(),
+                        options: result.options.iter().map(|&o| o as usize).collect(),
+                        omegas: result.omegas.chunks(2).map(<[f64]>::to_vec).collect(),
+                        step_rewards: result.strike_rewards.clone(),
+                        final_reward: result.zone_reward,
+                    };
+                    assert_eq!(sample.omegas.len(), k);
+                    self.learner.record(sample).unwrap();
+                    self.recorded += 1;
+                }
+                _ => {}
+            }
+            self.published.push(message);
+            self.answer_pending();
+            Ok(())
+        }
+
+        fn receive(&mut self, _timeout: Duration) -> Option<Inbound> {
+            self.inbox.pop_front()
+        }
+
+        fn reset_puck(
+            &mut self,
+            request: ResetPuckRequest,
+            _timeout: Duration,
+        ) -> Result<ResetPuckResponse, String> {
+            self.target = start_from_seed(request.seed);
+            self.episode = request.episode;
+            self.strikes = 0;
+            let stamp = self.stamp(1_000_000_000);
+            // The last observation of the previous episode arrives late: older than the reset.
+            let late = self.target_msg(Time::from_nanos(self.time_ns - 1).unwrap(), [7.0, 7.0]);
+            self.inbox.push_back(late);
+            let observed = self.target_msg(stamp, self.target);
+            self.inbox.push_back(observed);
+            Ok(ResetPuckResponse {
+                success: true,
+                message: String::new(),
+                position: Point {
+                    x: self.target[0],
+                    y: self.target[1],
+                    z: 0.0125,
+                },
+                stamp,
+            })
+        }
+
+        fn now(&self) -> Time {
+            Time::from_nanos(self.time_ns).unwrap()
+        }
+    }
+
+    fn remote_run(nodes: FakeNodes, episodes: u64) -> (Vec<(u64, f64)>, Vec<u64>, FakeNodes) {
+        // The fake answers at once or never: a short wait is enough.
+        let timeouts = Timeouts {
+            decision_s: 0.2,
+            ..Timeouts::default()
+        };
+        let (mut world, mut policy) =
+            remote_pair(nodes, SHAPE, zones(), RefereeConfig::default(), timeouts);
+        let mut invalid_published = Vec::new();
+        let log = train(&mut world, &mut policy, 3, episodes, |world, outcome| {
+            if let Outcome::Invalid(invalid) = outcome {
+                world.publish_invalid(invalid).unwrap();
+                invalid_published.push(invalid.episode);
+            }
+        })
+        .unwrap();
+        let rewards = log
+            .records
+            .iter()
+            .map(|r| (r.episode, r.sample.total_reward()))
+            .collect();
+        drop(world);
+        let nodes = Rc::try_unwrap(policy.session)
+            .ok()
+            .expect("the world was dropped")
+            .into_inner()
+            .link;
+        (rewards, invalid_published, nodes)
+    }
+
+    /// The protocol gives the in-process episodes exactly, through stale answers, late
+    /// observations and observations taken during a strike.
+    #[test]
+    fn remote_episodes_equal_in_process_episodes() {
+        let (remote, invalid, nodes) = remote_run(FakeNodes::new(), 45);
+        assert!(invalid.is_empty());
+        let mut task = ToyTask {
+            target: [0.0; 2],
+            in_play: true,
+        };
+        let mut hireps = learner();
+        let log = train(&mut task, &mut hireps, 3, 45, |_, _| {}).unwrap();
+        let local: Vec<(u64, f64)> = log
+            .records
+            .iter()
+            .map(|r| (r.episode, r.sample.total_reward()))
+            .collect();
+        assert_eq!(remote, local);
+        assert!(hireps.iteration() >= 4, "updates happened");
+        let strikes = nodes
+            .published
+            .iter()
+            .filter(|m| matches!(m, Outbound::Strike(_)))
+            .count();
+        assert_eq!(strikes, 45 * 3);
+    }
+
+    /// A lost answer costs that episode (published as invalid), not the run; the next episode
+    /// uses the next world.
+    #[test]
+    fn a_lost_answer_invalidates_only_its_episode() {
+        let mut nodes = FakeNodes::new();
+        nodes.drop_primitive_of = Some((2, 1));
+        let (rewards, invalid, nodes) = remote_run(nodes, 5);
+        assert_eq!(invalid, [2]);
+        let episodes: Vec<u64> = rewards.iter().map(|r| r.0).collect();
+        assert_eq!(episodes, [0, 1, 3, 4, 5]);
+        let failed = nodes.published.iter().find_map(|m| match m {
+            Outbound::Episode(e) if !e.valid => Some(e.clone()),
+            _ => None,
+        });
+        let failed = failed.expect("the invalid episode was published");
+        assert_eq!(failed.episode, 2);
+        assert!(
+            failed.failure_reason.contains("no primitive parameters"),
+            "{failed:?}"
+        );
+        assert!(failed.validate().is_ok(), "{:?}", failed.validate());
+    }
+
+    /// A strike nobody asked for (a replayed command) makes its episode invalid: no reward of
+    /// a world that moved on its own is given to the learner.
+    #[test]
+    fn an_unrequested_strike_invalidates_its_episode() {
+        let mut nodes = FakeNodes::new();
+        nodes.replay_strike_of = Some((1, 0));
+        let (rewards, invalid, _) = remote_run(nodes, 3);
+        assert_eq!(invalid, [1]);
+        assert_eq!(rewards.iter().map(|r| r.0).collect::<Vec<_>>(), [0, 2, 3]);
+    }
+
+    #[test]
+    fn timeouts_must_be_positive() {
+        assert!(Timeouts::default().validate().is_ok());
+        let bad = Timeouts {
+            strike_s: 0.0,
+            ..Timeouts::default()
+        };
+        assert!(bad.validate().unwrap_err().contains("timeouts.strike_s"));
+    }
+}

@@ -1,0 +1,411 @@
+//! The DDS side of the episode manager (feature `ros`): a [`Link`] over ros2-client, and the
+//! node's run: wait for the peers, then [`crate::train`] over [`crate::remote`], publishing
+//! every episode. Topics and QoS as in `docs/nodes.md`:
+//!
+//! | topic (as written, remappable) | type | QoS |
+//! |---|---|---|
+//! | `/puck_tracker/target_puck` (subscribed) | geometry_msgs/PointStamped | `reliable(10)` |
+//! | `/puck_tracker/control_puck` (subscribed, `referee.source: tracker`) | geometry_msgs/PointStamped | `reliable(10)` |
+//! | `/simulator/strike_result` (subscribed) | hockey_msgs/StrikeResult | `results()` |
+//! | `/learner/primitive_parameters` (subscribed) | hockey_msgs/PrimitiveParameters | `commands()` |
+//! | `/dmp_executor/status` (subscribed) | hockey_msgs/ExecutorStatus | `results()` |
+//! | `~/decision_request` | hockey_msgs/DecisionRequest | `commands()` |
+//! | `~/strike_result` | hockey_msgs/StrikeResult | `results()` |
+//! | `~/episode_result` | hockey_msgs/EpisodeResult | `results()` |
+//! | `/simulator/reset_puck` (called) | hockey_msgs/srv/ResetPuck | `reliable(10)` |
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{Context, bail};
+use futures::StreamExt;
+use hockey_msgs::RosMessage;
+use hockey_msgs::builtin_interfaces::Time;
+use hockey_msgs::geometry_msgs::PointStamped;
+use hockey_msgs::msg::{
+    DecisionRequest, EpisodeResult, ExecutorStatus, PrimitiveParameters, StrikeResult,
+};
+use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
+use learner::ProblemShape;
+use ros_common::ros2_client::{Publisher, Subscription};
+use ros_common::service::{ServiceClient, create_client};
+use ros_common::{Clock, RosArgs, RosNode, qos};
+use serde::Deserialize;
+use simulator::reward::RewardZones;
+use tokio::runtime::Handle;
+use tokio::sync::mpsc;
+use tokio::task::JoinHandle;
+
+use crate::remote::{Inbound, Link, Outbound, RefereeConfig, Timeouts, remote_pair};
+use crate::{Outcome, Progress, train_from};
+
+/// Topics and services as written in code (remappable).
+pub const TARGET_TOPIC: &str = "/puck_tracker/target_puck";
+/// The control puck (read by the tracker referee only).
+pub const CONTROL_TOPIC: &str = "/puck_tracker/control_puck";
+/// The referee's strike results.
+pub const REFEREE_TOPIC: &str = "/simulator/strike_result";
+/// The learner's answers.
+pub const PRIMITIVE_TOPIC: &str = "/learner/primitive_parameters";
+/// The executor's verdicts.
+pub const EXECUTOR_STATUS_TOPIC: &str = "/dmp_executor/status";
+/// Our decision requests.
+pub const DECISION_TOPIC: &str = "~/decision_request";
+/// Our strike results.
+pub const STRIKE_TOPIC: &str = "~/strike_result";
+/// Our episode results.
+pub const EPISODE_TOPIC: &str = "~/episode_result";
+/// The pause after an invalid episode.
+const RETRY_DELAY: Duration = Duration::from_millis(500);
+/// The reset service.
+pub const RESET_SERVICE: &str = "/simulator/reset_puck";
+
+/// The node's parameters (`params/episode_manager.yaml`; unknown keys are errors).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManagerConfig {
+    /// Valid episodes to run; the node exits when they are done.
+    pub episodes: u64,
+    /// Seed of the run: episode e's world comes from `episode_rng(seed, e)`.
+    pub seed: u64,
+    /// Decision steps per episode (strikes).
+    pub steps: usize,
+    /// Dimension of the state (the target puck's x, y).
+    pub state_dim: usize,
+    /// Dimension of one primitive's parameters.
+    pub omega_dim: usize,
+    /// The reward zones.
+    pub reward: RewardZones,
+    /// Who judges the strikes.
+    pub referee: RefereeConfig,
+    /// Wall-clock waits.
+    pub timeouts: Timeouts,
+    /// How long to wait at start for the reset service and the learner (s).
+    pub startup_timeout_s: f64,
+    /// Where the run's progress is kept (JSON, replaced atomically after every episode); a
+    /// restarted manager continues from it. Empty: not kept.
+    #[serde(default)]
+    pub progress_file: String,
+}
+
+/// The progress file's content: the progress and the run it belongs to.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProgressFile {
+    format: String,
+    seed: u64,
+    progress: Progress,
+}
+
+const PROGRESS_FORMAT: &str = "hockey-hireps/episode-manager-progress v1";
+
+/// The progress of the run with `seed` in `path`, if there is one; a file of another run or
+/// format is an error (never silently restarted from 0).
+fn load_progress(path: &Path, seed: u64) -> anyhow::Result<Progress> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(text) => text,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Progress::default()),
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    let file: ProgressFile = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a progress file", path.display()))?;
+    if file.format != PROGRESS_FORMAT {
+        bail!(
+            "{}: format '{}', expected '{PROGRESS_FORMAT}'",
+            path.display(),
+            file.format
+        );
+    }
+    if file.seed != seed {
+        bail!(
+            "{}: belongs to the run with seed {}, not {seed}; remove it to start afresh",
+            path.display(),
+            file.seed
+        );
+    }
+    Ok(file.progress)
+}
+
+/// Replaces the progress file atomically (write a temporary file, then rename): a crash leaves
+/// the old or the new progress, never a torn one.
+fn save_progress(path: &Path, seed: u64, progress: Progress) -> anyhow::Result<()> {
+    let file = ProgressFile {
+        format: PROGRESS_FORMAT.into(),
+        seed,
+        progress,
+    };
+    let temporary = path.with_extension("tmp");
+    std::fs::write(&temporary, serde_json::to_string(&file)?)
+        .with_context(|| format!("writing {}", temporary.display()))?;
+    std::fs::rename(&temporary, path).with_context(|| format!("replacing {}", path.display()))
+}
+
+/// One subscription's messages, forwarded into the manager's inbox as they arrive.
+fn forward<M: RosMessage + Send + Sync + 'static>(
+    subscription: Subscription<M>,
+    inbox: mpsc::UnboundedSender<Inbound>,
+    wrap: fn(M) -> Inbound,
+    topic: String,
+) -> JoinHandle<()> {
+    tokio::spawn(async move {
+        let stream = subscription.async_stream();
+        futures::pin_mut!(stream);
+        while let Some(message) = stream.next().await {
+            match message {
+                Ok((message, _)) => {
+                    if inbox.send(wrap(message)).is_err() {
+                        break;
+                    }
+                }
+                // Undecodable bytes: say so and go on; the awaited message may still come.
+                Err(e) => log::warn!("{topic}: dropped a sample: {e:?}"),
+            }
+        }
+    })
+}
+
+/// The [`Link`] over DDS. Lives on a blocking thread; reaches the runtime through `handle`.
+struct DdsLink {
+    handle: Handle,
+    inbox: mpsc::UnboundedReceiver<Inbound>,
+    decisions: Publisher<DecisionRequest>,
+    strikes: Publisher<StrikeResult>,
+    episodes: Publisher<EpisodeResult>,
+    reset: ServiceClient<ResetPuck>,
+    clock: Arc<dyn Clock>,
+}
+
+impl Link for DdsLink {
+    fn send(&mut self, message: Outbound) -> Result<(), String> {
+        let failed = |topic: &str, e: &dyn std::fmt::Debug| format!("publishing on {topic}: {e:?}");
+        match message {
+            Outbound::Decision(m) => self
+                .decisions
+                .publish(m)
+                .map_err(|e| failed(DECISION_TOPIC, &e)),
+            Outbound::Strike(m) => self
+                .strikes
+                .publish(m)
+                .map_err(|e| failed(STRIKE_TOPIC, &e)),
+            Outbound::Episode(m) => self
+                .episodes
+                .publish(m)
+                .map_err(|e| failed(EPISODE_TOPIC, &e)),
+        }
+    }
+
+    fn receive(&mut self, timeout: Duration) -> Option<Inbound> {
+        self.handle
+            .block_on(tokio::time::timeout(timeout, self.inbox.recv()))
+            .ok()
+            .flatten()
+    }
+
+    /// Retries within `timeout`: the first request after matching can be lost (ros2-notes),
+    /// and a repeated reset with the same seed puts the puck at the same place.
+    fn reset_puck(
+        &mut self,
+        request: ResetPuckRequest,
+        timeout: Duration,
+    ) -> Result<ResetPuckResponse, String> {
+        let deadline = std::time::Instant::now() + timeout;
+        let attempt = Duration::from_millis(500).min(timeout);
+        loop {
+            match self.handle.block_on(self.reset.call(request, attempt)) {
+                Ok(response) => return Ok(response),
+                Err(e) if std::time::Instant::now() + attempt > deadline => {
+                    return Err(format!("reset: {e}"));
+                }
+                Err(e) => log::debug!("reset: {e}; retrying"),
+            }
+        }
+    }
+
+    fn now(&self) -> Time {
+        self.clock.now()
+    }
+}
+
+/// The defaults compiled in: `params/episode_manager.yaml`.
+pub const DEFAULTS: &str = include_str!("../../../params/episode_manager.yaml");
+
+/// The node's `main` (see [`ros_common::node_main`]): builds it on the embedded defaults,
+/// runs the episodes, leaves the graph. Ctrl-C or SIGTERM stops it between two messages.
+pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    if own_args.len() > 1 {
+        bail!(
+            "unexpected arguments {:?} (parameters go after --ros-args: -p episodes:=100)",
+            &own_args[1..]
+        );
+    }
+    let mut node = RosNode::builder("episode_manager")
+        .args(ros_args)
+        .defaults("embedded params/episode_manager.yaml", DEFAULTS)?
+        .build()?;
+    let fqn = node.fully_qualified_name();
+    log::info!("{fqn}: running in domain {}", node.domain_id());
+    let outcome = tokio::select! {
+        outcome = run(&mut node) => outcome,
+        signal = ros_common::shutdown_signal() => {
+            log::info!("{fqn}: {}, stopping", signal?);
+            Ok(())
+        }
+    };
+    node.shutdown().await;
+    outcome
+}
+
+/// Waits for the reset service, trains for `episodes` valid episodes over DDS, then returns.
+/// Invalid episodes are published with `valid: false`.
+pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
+    let config: ManagerConfig = node.config()?;
+    config.timeouts.validate().map_err(anyhow::Error::msg)?;
+    config
+        .reward
+        .validate()
+        .context("parameter reward.edges_m")?;
+    if config.episodes == 0 {
+        bail!("parameter 'episodes' must be at least 1");
+    }
+    let fqn = node.fully_qualified_name();
+    let (inbox_tx, inbox) = mpsc::unbounded_channel();
+    let mut tasks = vec![
+        forward(
+            node.create_subscription::<PointStamped>(TARGET_TOPIC, &qos::reliable(10))?,
+            inbox_tx.clone(),
+            Inbound::Target,
+            node.names().resolve_topic(TARGET_TOPIC)?,
+        ),
+        forward(
+            node.create_subscription::<PointStamped>(CONTROL_TOPIC, &qos::reliable(10))?,
+            inbox_tx.clone(),
+            Inbound::Control,
+            node.names().resolve_topic(CONTROL_TOPIC)?,
+        ),
+        forward(
+            node.create_subscription::<StrikeResult>(REFEREE_TOPIC, &qos::results())?,
+            inbox_tx.clone(),
+            Inbound::Strike,
+            node.names().resolve_topic(REFEREE_TOPIC)?,
+        ),
+        forward(
+            node.create_subscription::<PrimitiveParameters>(PRIMITIVE_TOPIC, &qos::commands())?,
+            inbox_tx.clone(),
+            Inbound::Primitive,
+            node.names().resolve_topic(PRIMITIVE_TOPIC)?,
+        ),
+        forward(
+            node.create_subscription::<ExecutorStatus>(EXECUTOR_STATUS_TOPIC, &qos::results())?,
+            inbox_tx,
+            Inbound::Executor,
+            node.names().resolve_topic(EXECUTOR_STATUS_TOPIC)?,
+        ),
+    ];
+    let reset = create_client::<ResetPuck>(node, RESET_SERVICE, &qos::reliable(10))?;
+    let startup = Duration::from_secs_f64(config.startup_timeout_s.max(0.0));
+    if tokio::time::timeout(startup, reset.wait_for_server(node))
+        .await
+        .is_err()
+    {
+        bail!(
+            "no server of {} within {} s (parameter startup_timeout_s): is the simulator \
+             running?",
+            reset.name(),
+            config.startup_timeout_s
+        );
+    }
+    let link = DdsLink {
+        handle: Handle::current(),
+        inbox,
+        decisions: node.create_publisher(DECISION_TOPIC, &qos::commands())?,
+        strikes: node.create_publisher(STRIKE_TOPIC, &qos::results())?,
+        episodes: node.create_publisher(EPISODE_TOPIC, &qos::results())?,
+        reset,
+        clock: node.clock(),
+    };
+    log::info!(
+        "{fqn}: {} episodes of {} strikes, seed {}",
+        config.episodes,
+        config.steps,
+        config.seed
+    );
+    let shape = ProblemShape {
+        steps: config.steps,
+        state_dim: config.state_dim,
+        omega_dim: config.omega_dim,
+    };
+    let progress_file =
+        (!config.progress_file.is_empty()).then(|| PathBuf::from(&config.progress_file));
+    let mut progress = match &progress_file {
+        Some(path) => load_progress(path, config.seed)?,
+        None => Progress::default(),
+    };
+    if progress.next_episode > 0 {
+        log::info!(
+            "{fqn}: resuming at episode {} ({} valid, {} invalid so far)",
+            progress.next_episode,
+            progress.valid,
+            progress.invalid
+        );
+    }
+    let worker_fqn = fqn.clone();
+    let outcome = tokio::task::spawn_blocking(move || {
+        let (mut world, mut policy) =
+            remote_pair(link, shape, config.reward, config.referee, config.timeouts);
+        policy.resume_after(progress.valid);
+        train_from(
+            &mut world,
+            &mut policy,
+            config.seed,
+            config.episodes,
+            progress,
+            |world, outcome| {
+                match outcome {
+                    Outcome::Valid(_) => progress.valid += 1,
+                    Outcome::Invalid(_) => progress.invalid += 1,
+                }
+                progress.next_episode += 1;
+                if let Some(path) = &progress_file
+                    && let Err(e) = save_progress(path, config.seed, progress)
+                {
+                    log::error!("{worker_fqn}: {e:#}");
+                }
+                match outcome {
+                    Outcome::Valid(r) => log::info!(
+                        "{worker_fqn}: episode {}: reward {:.3}",
+                        r.episode,
+                        r.sample.total_reward()
+                    ),
+                    Outcome::Invalid(invalid) => {
+                        log::warn!(
+                            "{worker_fqn}: episode {} invalid: {}",
+                            invalid.episode,
+                            invalid.reason
+                        );
+                        if let Err(e) = world.publish_invalid(invalid) {
+                            log::warn!("{worker_fqn}: {e}");
+                        }
+                        // A failure that repeats (a held safety stop, a node being restarted)
+                        // must not burn through the episode budget in a hot loop.
+                        std::thread::sleep(RETRY_DELAY);
+                    }
+                }
+            },
+        )
+    })
+    .await
+    .context("the episode loop panicked")?;
+    let log = outcome.context("training stopped")?;
+    log::info!(
+        "{fqn}: done: {} valid episodes, {} invalid",
+        log.records.len(),
+        log.invalid.len()
+    );
+    // Let reliable readers fetch the last results before the participant goes away.
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    for task in tasks.drain(..) {
+        task.abort();
+    }
+    Ok(())
+}
