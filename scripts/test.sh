@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# The project's test command (the README's and CI's): build everything with the registry reachable,
-# then run every test offline inside a private network namespace that has only loopback, so DDS
-# discovery multicast cannot leave the machine (the project's network rule).
+# The project's test command (the README's and CI's): build everything and the Python peers of
+# the interoperability tests with the network reachable, then run every test offline inside a
+# private network namespace that has only loopback, so DDS discovery multicast cannot leave the
+# machine (the project's network rule).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo build --workspace --all-targets
-# Tests that open a DDS participant are #[ignore]d so that a plain `cargo test` never multicasts;
-# here, inside the namespace, they run too.
+HOCKEY_PYTHON="$(scripts/python-env.sh)"
+export HOCKEY_PYTHON
+# Tests that open a DDS participant (or need the Python peers) are #[ignore]d so that a plain
+# `cargo test` never multicasts; here, inside the namespace, they run too.
 exec unshare --net sh -c '
   ip link set lo up
   ip link set lo multicast on

@@ -3,7 +3,10 @@
 
 pub mod evaluate;
 pub mod hockey;
+pub mod node_set;
+pub mod recording;
 pub mod report;
+pub mod status;
 pub mod training;
 pub mod via_point;
 

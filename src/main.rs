@@ -2,9 +2,10 @@
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
-use episode_manager::{Concatenated, EpisodeRecord};
+use episode_manager::EpisodeRecord;
 use hockey::Algorithm;
-use hockey::hockey::{HockeyTask, STRIKES, StateSource};
+use hockey::hockey::{HockeyTask, StateSource};
+use hockey::node_set;
 use hockey::report::{self, Curve, StrikePaths};
 use hockey::training::{self, TAIL_EPISODES, progress, tail_mean};
 use hockey::via_point::{ViaPointConfig, ViaPointTask};
@@ -30,6 +31,30 @@ enum Command {
     Evaluate(EvaluateArgs),
     /// Learn the paper's via-point task (Sec. IV-B) in process, time-indexed or episodic.
     ViaPoint(ViaPointArgs),
+    /// Run one ROS 2 node of the set in this process (what `hockey train` starts as children;
+    /// the same as the node's own binary): `hockey node learner --ros-args -p seed:=3`.
+    Node(NodeArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct NodeArgs {
+    /// Which node.
+    #[arg(value_enum)]
+    name: NodeName,
+    /// The node's arguments (`--ros-args ...`).
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    args: Vec<String>,
+}
+
+/// The nodes of the set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum NodeName {
+    Simulator,
+    DmpExecutor,
+    Learner,
+    PuckTracker,
+    EpisodeManager,
 }
 
 /// Flags shared by the learning subcommands.
@@ -54,9 +79,16 @@ struct RunArgs {
 
 #[derive(clap::Args, Debug)]
 struct TrainArgs {
-    /// Drive the simulator library directly (no ROS graph).
+    /// Drive the simulator library directly (no ROS graph). Without it, the five ROS 2 nodes
+    /// run as child processes and train over DDS.
     #[arg(long)]
     in_process: bool,
+    /// Over DDS: record the run as a ROS 2 bag (MCAP) in this new directory.
+    #[arg(long, conflicts_with = "in_process")]
+    record: Option<PathBuf>,
+    /// Over DDS: do not restart a node that dies (fail the run instead).
+    #[arg(long, conflicts_with = "in_process")]
+    no_respawn: bool,
     /// Episodes of learning.
     #[arg(long, default_value_t = 1500)]
     episodes: u64,
@@ -100,6 +132,7 @@ fn main() -> Result<()> {
         Command::Train(args) => train(&args),
         Command::Evaluate(args) => evaluate(&args),
         Command::ViaPoint(args) => via_point(&args),
+        Command::Node(args) => std::process::exit(run_node(args)),
     }
 }
 
@@ -174,10 +207,13 @@ fn via_point(args: &ViaPointArgs) -> Result<()> {
         let mut task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
         let initial = task.initial_policy();
         let bar = progress(args.episodes, &format!("{} seed {seed}", algorithm.name()));
+        // The via-point task itself is episodic or not (see ViaPointTask::new).
+        let mut learner =
+            training::new_learner(&task, Algorithm::TimeIndexed, &config, &initial, seed)?;
         let records = training::learn(
             &mut task,
-            &config,
-            &initial,
+            learner.as_mut(),
+            config.episodes_per_iteration,
             seed,
             args.episodes,
             &bar,
@@ -260,26 +296,18 @@ fn train_hockey_run(
         }
     };
     let started = std::time::Instant::now();
-    let (records, zones, physics) = match algorithm {
-        Algorithm::TimeIndexed => {
-            let mut task = task;
-            let initial = task.initial_policy(1, args.position_std, args.velocity_std);
-            let records =
-                training::learn(&mut task, config, &initial, seed, episodes, &bar, |t, r| {
-                    keep(t, r)
-                })?;
-            (records, task.zones(), task.physics_time())
-        }
-        Algorithm::Episodic => {
-            let initial = task.initial_policy(STRIKES, args.position_std, args.velocity_std);
-            let mut task = Concatenated::new(task);
-            let records =
-                training::learn(&mut task, config, &initial, seed, episodes, &bar, |t, r| {
-                    keep(t.inner(), r)
-                })?;
-            (records, task.inner().zones(), task.inner().physics_time())
-        }
-    };
+    let initial = task.initial_policy(args.position_std, args.velocity_std);
+    let mut learner = training::new_learner(&task, algorithm, config, &initial, seed)?;
+    let records = training::learn(
+        &mut task,
+        learner.as_mut(),
+        config.episodes_per_iteration,
+        seed,
+        episodes,
+        &bar,
+        |t, r| keep(t, r),
+    )?;
+    let (zones, physics) = (task.zones(), task.physics_time());
     let total = started.elapsed().as_secs_f64();
     let physics = physics.as_secs_f64();
     println!(
@@ -298,18 +326,168 @@ fn train_hockey_run(
     Ok(records)
 }
 
-fn train(args: &TrainArgs) -> Result<()> {
-    if !args.in_process {
-        bail!(
-            "training over DDS (the ROS 2 node set) is not built yet; run `hockey train --in-process`"
+/// Runs one node until it ends; returns its exit code.
+fn run_node(args: NodeArgs) -> i32 {
+    let argv = |name: &str| std::iter::once(name.to_owned()).chain(args.args.iter().cloned());
+    let code = match args.name {
+        NodeName::Simulator => ros_common::node_main_with_args(
+            "simulator",
+            &["simulator"],
+            argv("simulator"),
+            simulator::ros::run_node,
+        ),
+        NodeName::DmpExecutor => ros_common::node_main_with_args(
+            "dmp_executor",
+            &["dmp_executor"],
+            argv("dmp_executor"),
+            dmp_executor::ros::run_node,
+        ),
+        NodeName::Learner => ros_common::node_main_with_args(
+            "learner",
+            &["learner"],
+            argv("learner"),
+            learner::ros::run_node,
+        ),
+        NodeName::PuckTracker => ros_common::node_main_with_args(
+            "puck_tracker",
+            &["puck_tracker"],
+            argv("puck_tracker"),
+            puck_tracker::ros::run_node,
+        ),
+        NodeName::EpisodeManager => ros_common::node_main_with_args(
+            "episode_manager",
+            &["episode_manager"],
+            argv("episode_manager"),
+            episode_manager::ros::run_node,
+        ),
+    };
+    if code == std::process::ExitCode::SUCCESS {
+        0
+    } else {
+        1
+    }
+}
+
+/// `-p name:=value` for every key of a learner configuration, nested under `hireps.`.
+fn hireps_overrides(config: &HirepsConfig) -> Result<Vec<String>> {
+    let value = serde_json::to_value(config)?;
+    let Some(map) = value.as_object() else {
+        bail!("the learner configuration is not a JSON object");
+    };
+    let mut args = Vec::new();
+    for (key, value) in map {
+        let text = match value {
+            serde_json::Value::String(s) => s.clone(),
+            other => other.to_string(),
+        };
+        args.extend(["-p".to_owned(), format!("hireps.{key}:={text}")]);
+    }
+    Ok(args)
+}
+
+/// Trains hockey over DDS: the five nodes as child processes, results read back over DDS,
+/// the same files written as in process.
+fn train_hockey_over_dds(
+    args: &TrainArgs,
+    algorithm: Algorithm,
+    seed: u64,
+    config: &HirepsConfig,
+    dir: &Path,
+) -> Result<Vec<EpisodeRecord>> {
+    let task = HockeyTask::embedded()?;
+    let initial = task.initial_policy(args.position_std, args.velocity_std);
+    let list = |v: &[f64]| {
+        let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        format!("[{}]", items.join(", "))
+    };
+    let depth = args.state_source == StateSource::Depth;
+    let ros = |rules: &[String]| {
+        let mut all = vec!["--ros-args".to_owned()];
+        all.extend(rules.iter().cloned());
+        all
+    };
+    let p = |rule: String| ["-p".to_owned(), rule];
+    let mut learner_rules: Vec<String> = [
+        p(format!("algorithm:={}", algorithm.name())),
+        p(format!("seed:={seed}")),
+        p(format!("initial_mean:={}", list(&initial.mean))),
+        p(format!("initial_std:={}", list(&initial.std))),
+        p(format!("option_spread:={:?}", initial.option_spread)),
+        p("use_sim_time:=true".into()),
+    ]
+    .concat();
+    learner_rules.extend(hireps_overrides(config)?);
+    let mut manager_rules = [
+        p(format!("episodes:={}", args.episodes)),
+        p(format!("seed:={seed}")),
+        p("use_sim_time:=true".into()),
+    ]
+    .concat();
+    if !depth {
+        for puck in ["target_puck", "control_puck"] {
+            manager_rules.extend([
+                "-r".into(),
+                format!("/puck_tracker/{puck}:=/simulator/{puck}"),
+            ]);
+        }
+    }
+    let plan = node_set::NodeSetPlan {
+        args: [
+            ("simulator", ros(&p(format!("publish_depth:={depth}")))),
+            ("dmp_executor", ros(&p("use_sim_time:=true".into()))),
+            ("learner", ros(&learner_rules)),
+            ("puck_tracker", ros(&p("use_sim_time:=true".into()))),
+            ("episode_manager", ros(&manager_rules)),
+        ]
+        .into_iter()
+        .collect(),
+        episodes: args.episodes,
+        log_dir: dir.join("logs"),
+        respawn: !args.no_respawn,
+    };
+    let bar = progress(
+        args.episodes,
+        &format!("hockey {} seed {seed} over DDS", algorithm.name()),
+    );
+    let started = std::time::Instant::now();
+    let run = node_set::run(&plan, &bar, args.record.as_deref())?;
+    bar.finish();
+    let total = started.elapsed().as_secs_f64();
+    println!(
+        "{} episodes over DDS in {total:.1} s ({:.1} episodes/s)",
+        args.episodes,
+        args.episodes as f64 / total
+    );
+    if let Some((episode, reason)) = run.invalid.first() {
+        eprintln!(
+            "{} invalid episodes were not given to the learner; the first: episode {episode}: {reason}",
+            run.invalid.len()
         );
     }
+    for (name, restarts) in run.restarts.iter().filter(|(_, n)| *n > 0) {
+        eprintln!("node {name} was restarted {restarts} times");
+    }
+    write_run(
+        dir,
+        &format!("hockey, {}, seed {seed}, over DDS", algorithm.name()),
+        &run.records,
+        &HOCKEY_COLUMNS,
+        hockey_columns,
+    )?;
+    Ok(run.records)
+}
+
+fn train(args: &TrainArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
     let config = load_learner_config(args.run.learner_config.as_deref(), hockey_learner())?;
     run_or_compare(&args.run, &args.out, "hockey", |algorithm, seed, dir| {
-        train_hockey_run(args, algorithm, seed, &config, dir)
+        if args.in_process {
+            train_hockey_run(args, algorithm, seed, &config, dir)
+        } else {
+            train_hockey_over_dds(args, algorithm, seed, &config, dir)
+        }
     })
 }
 

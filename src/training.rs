@@ -4,9 +4,9 @@
 use crate::Algorithm;
 use crate::report::{self, Curve, mean_std};
 use anyhow::{Context, Result};
-use episode_manager::{EpisodeRecord, Outcome, Task};
+use episode_manager::{EpisodeRecord, Outcome, Policy, Task};
 use indicatif::{ProgressBar, ProgressStyle};
-use learner::{Hireps, HirepsConfig, InitialPolicy};
+use learner::{Episodic, Hireps, HirepsConfig, InitialPolicy};
 use std::path::Path;
 
 /// Episodes at the end of a run over which its final reward is averaged.
@@ -24,25 +24,41 @@ pub fn progress(total: u64, label: &str) -> ProgressBar {
     bar
 }
 
-/// Trains a fresh learner on `task`; `inspect` sees the task after every episode.
-pub fn learn<T: Task>(
-    task: &mut T,
+/// A fresh learner for `task`: time-indexed HiREPS on its K steps, or the episodic baseline
+/// (one decision on the concatenated parameters), from the per-step `initial` policy.
+pub fn new_learner<T: Task>(
+    task: &T,
+    algorithm: crate::Algorithm,
     config: &HirepsConfig,
     initial: &InitialPolicy,
+    seed: u64,
+) -> Result<Box<dyn Policy>> {
+    let (config, shape) = (config.clone(), task.shape());
+    Ok(match algorithm {
+        crate::Algorithm::TimeIndexed => Box::new(Hireps::new(config, shape, initial, seed)?),
+        crate::Algorithm::Episodic => Box::new(Episodic::new(config, shape, initial, seed)?),
+    })
+}
+
+/// Trains `learner` on `task` with run seed `seed`; `inspect` sees the task after every valid
+/// episode. The progress bar shows the mean reward over the last `window` episodes.
+pub fn learn<T: Task>(
+    task: &mut T,
+    learner: &mut dyn Policy,
+    window: usize,
     seed: u64,
     episodes: u64,
     bar: &ProgressBar,
     mut inspect: impl FnMut(&T, &EpisodeRecord),
 ) -> Result<Vec<EpisodeRecord>> {
-    let mut learner = Hireps::new(config.clone(), task.shape(), initial, seed)?;
     let mut recent = Vec::new();
-    let log = episode_manager::train(task, &mut learner, seed, episodes, |task, outcome| {
+    let log = episode_manager::train(task, learner, seed, episodes, |task, outcome| {
         let Outcome::Valid(r) = outcome else { return };
         inspect(task, r);
         recent.push(r.sample.total_reward());
         bar.inc(1);
         if let Some(h) = &r.update {
-            let tail = &recent[recent.len().saturating_sub(config.episodes_per_iteration)..];
+            let tail = &recent[recent.len().saturating_sub(window)..];
             bar.set_message(format!(
                 "mean reward {:.2}, max KL {:.2}{}",
                 tail.iter().sum::<f64>() / tail.len() as f64,

@@ -184,51 +184,85 @@ fn episodic_training_runs() {
     train(&dir, "episodic", "40");
     let episodes = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
     assert_eq!(episodes.lines().count(), 41);
-    assert!(
-        episodes
-            .lines()
-            .next()
-            .unwrap()
-            .contains("step_reward_1,option_1,zone_reward")
-    );
-}
-
-#[test]
-fn train_without_in_process_says_what_is_missing() {
-    let out = hockey()
-        .args(["train", "--episodes", "3"])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--in-process"));
+    assert!(episodes.lines().next().unwrap().contains(
+        "step_reward_1,step_reward_2,step_reward_3,option_1,option_2,option_3,zone_reward"
+    ));
 }
 
 /// Every file in params/ parses with the code that reads it.
 #[test]
 fn every_params_file_parses() {
+    use ros_common::{NodeParams, ParamFile};
+    /// Parses the section of `node` in `file` into its configuration type `T`, over the
+    /// node's embedded defaults (`defaults`, if it has some), as the node itself does.
+    fn node_config<T: serde::de::DeserializeOwned>(
+        file: &ParamFile,
+        node: &str,
+        defaults: Option<&str>,
+    ) -> T {
+        let mut files = Vec::new();
+        if let Some(text) = defaults {
+            files.push(ParamFile::parse("embedded", text).unwrap());
+        }
+        files.push(file.clone());
+        NodeParams::resolve(node, &files, &[])
+            .deserialize()
+            .unwrap_or_else(|e| panic!("{node}: {e}"))
+    }
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("params");
     let mut checked = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
-        match path.file_name().unwrap().to_str().unwrap() {
-            "simulator.yaml" => {
-                simulator::SimulatorConfig::from_ros_yaml(&text).unwrap();
+        let name = path.file_name().unwrap().to_str().unwrap().to_owned();
+        if name == "demonstration.csv" {
+            simulator::Demonstration::from_csv_str(&text).unwrap();
+            checked += 1;
+            continue;
+        }
+        assert!(
+            name.ends_with(".yaml"),
+            "params/{name} has no parser test: add one here"
+        );
+        let file = ParamFile::parse(format!("params/{name}"), &text).unwrap();
+        let sections: Vec<String> = file.section_names().map(str::to_owned).collect();
+        assert!(!sections.is_empty(), "params/{name}: no node section");
+        for section in sections {
+            match section.as_str() {
+                "/simulator" => {
+                    simulator::SimulatorConfig::from_ros_yaml(&text).unwrap();
+                    node_config::<simulator::node::NodeConfig>(&file, "/simulator", None);
+                }
+                "/dmp_executor" => {
+                    node_config::<dmp_executor::node::ExecutorParams>(
+                        &file,
+                        "/dmp_executor",
+                        Some(dmp_executor::ros::PARAMS_YAML),
+                    );
+                }
+                "/learner" => {
+                    node_config::<learner::node::NodeConfig>(
+                        &file,
+                        "/learner",
+                        Some(learner::node::DEFAULT_PARAMS),
+                    );
+                }
+                "/puck_tracker" => {
+                    node_config::<puck_tracker::adapter::NodeConfig>(&file, "/puck_tracker", None);
+                }
+                "/episode_manager" => {
+                    node_config::<episode_manager::ros::ManagerConfig>(
+                        &file,
+                        "/episode_manager",
+                        Some(episode_manager::ros::DEFAULTS),
+                    );
+                }
+                other => panic!("params/{name}: section {other} belongs to no node"),
             }
-            "demonstration.csv" => {
-                simulator::Demonstration::from_csv_str(&text).unwrap();
-            }
-            // The puck_tracker node's parameters: parsed into its NodeConfig by
-            // nodes/puck_tracker/tests/node_adapter.rs (parameters_from_a_params_file), which
-            // needs the ROS parameter machinery; here it must at least be valid YAML text.
-            "kinect.yaml" => {
-                assert!(text.contains("puck_tracker:") && text.contains("ros__parameters:"))
-            }
-            other => panic!("params/{other} has no parser test: add one here"),
         }
         checked += 1;
     }
-    assert!(checked >= 2);
+    assert!(checked >= 6);
     hockey::hockey::HockeyTask::embedded().unwrap();
 }
 

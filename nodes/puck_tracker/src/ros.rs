@@ -20,6 +20,12 @@ use crate::adapter::{
     TrackerNode, WarnThrottle,
 };
 
+/// The node's `main` (see [`ros_common::node_main`]): until Ctrl-C or SIGTERM.
+pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    let builder = RosNode::builder("puck_tracker").args(ros_args);
+    ros_common::serve(builder, &own_args, start).await
+}
+
 /// Reads the node's parameters, creates its subscriptions and publishers on `node`, and spawns
 /// the task that runs the tracker on the current tokio runtime. Abort the returned task (it
 /// owns the publishers and subscriptions) before shutting `node` down.

@@ -1,0 +1,201 @@
+//! End-to-end tests of the node set over DDS: `hockey train` without `--in-process` starts the
+//! five nodes as separate processes (`hockey node <name>`), which learn over DDS.
+//!
+//! - the rewards, episode by episode, equal those of the in-process run with the same seed
+//!   (both algorithms);
+//! - `--record` writes a ROS 2 bag that the `rosbags` library reads back, message counts and
+//!   values checked against the run's own files.
+//!
+//! Every test opens DDS participants, so all are `#[ignore]`d: `scripts/test.sh` runs them in a
+//! loopback-only network namespace (the project's network rule), each in its own DDS domain.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn hockey() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hockey"))
+}
+
+fn tempdir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("node-set-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `hockey train` with `args` in DDS domain `domain`; panics with its output on failure.
+fn train(domain: u16, args: &[&str]) {
+    let out = hockey()
+        .arg("train")
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "hockey train {args:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The rows of a CSV file: header, then records.
+fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    (header, rows)
+}
+
+fn same_episodes_over_dds_and_in_process(domain: u16, algorithm: &str, episodes: &str) {
+    ros_common::assert_loopback_only_network();
+    let (local, remote) = (
+        tempdir(&format!("{algorithm}-local")),
+        tempdir(&format!("{algorithm}-dds")),
+    );
+    let common = [
+        "--algorithm",
+        algorithm,
+        "--seed",
+        "4",
+        "--episodes",
+        episodes,
+    ];
+    let local_out = local.to_str().unwrap();
+    let remote_out = remote.to_str().unwrap();
+    train(
+        domain,
+        &[&common[..], &["--in-process", "--out", local_out]].concat(),
+    );
+    train(domain, &[&common[..], &["--out", remote_out]].concat());
+    let (header, in_process) = csv(&local.join("episodes.csv"));
+    let (dds_header, over_dds) = csv(&remote.join("episodes.csv"));
+    assert_eq!(header, dds_header);
+    assert_eq!(in_process.len(), episodes.parse::<usize>().unwrap());
+    // Every column, episode by episode, as text: the same bits (floats print exactly).
+    for (i, (a, b)) in in_process.iter().zip(&over_dds).enumerate() {
+        assert_eq!(a, b, "episode row {i} differs");
+    }
+    assert_eq!(in_process.len(), over_dds.len());
+    // The learner's updates too: same iterations, same KL.
+    let (_, local_updates) = csv(&local.join("updates.csv"));
+    let (_, dds_updates) = csv(&remote.join("updates.csv"));
+    assert!(
+        !local_updates.is_empty(),
+        "the run was too short for an update"
+    );
+    assert_eq!(local_updates.len(), dds_updates.len());
+    for (a, b) in local_updates.iter().zip(&dds_updates) {
+        assert_eq!(a[..5], b[..5], "update rows differ");
+    }
+}
+
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn time_indexed_over_dds_equals_in_process() {
+    same_episodes_over_dds_and_in_process(61, "time-indexed", "120");
+}
+
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn episodic_over_dds_equals_in_process() {
+    same_episodes_over_dds_and_in_process(62, "episodic", "60");
+}
+
+/// The interpreter of scripts/python-env.sh (rosbags installed).
+fn python() -> PathBuf {
+    let path = std::env::var_os("HOCKEY_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/pyenv/bin/python"));
+    assert!(
+        path.exists(),
+        "{} missing: run scripts/python-env.sh (scripts/test.sh does)",
+        path.display()
+    );
+    path
+}
+
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn recorded_bag_reads_back_in_rosbags() {
+    ros_common::assert_loopback_only_network();
+    let dir = tempdir("record");
+    let bag = dir.join("bag");
+    let out = dir.join("run");
+    train(
+        63,
+        &[
+            "--episodes",
+            "12",
+            "--seed",
+            "2",
+            "--out",
+            out.to_str().unwrap(),
+            "--record",
+            bag.to_str().unwrap(),
+        ],
+    );
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/read_run_bag.py");
+    let output = Command::new(python())
+        .arg(&script)
+        .arg(&bag)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    // Distinct messages: a transient-local sample that RustDDS delivered twice (it re-sends the
+    // history when endpoints match again) is recorded twice, as any recorder would.
+    let counts = &summary["unique"];
+    // One result per episode, three strikes each, one trajectory per strike.
+    assert_eq!(counts["/episode_manager/episode_result"], 12, "{summary}");
+    assert_eq!(counts["/episode_manager/strike_result"], 36, "{summary}");
+    assert_eq!(counts["/simulator/strike_result"], 36, "{summary}");
+    assert_eq!(
+        counts["/joint_trajectory_controller/joint_trajectory"], 36,
+        "{summary}"
+    );
+    assert_eq!(counts["/learner/primitive_parameters"], 36, "{summary}");
+    // /clock is best-effort keep-last 1 (as rclcpp's): the recorder hears some ticks only.
+    assert!(counts["/clock"].as_u64().unwrap() >= 12, "{summary}");
+    assert!(counts["/joint_states"].as_u64().unwrap() > 36, "{summary}");
+    assert!(
+        counts["/simulator/target_puck"].as_u64().unwrap() > 36,
+        "{summary}"
+    );
+    // The recorded rewards are the run's: episodes.csv's reward column, in order.
+    let (header, rows) = csv(&out.join("episodes.csv"));
+    let reward = header.iter().position(|c| c == "reward").unwrap();
+    let from_csv: Vec<f64> = rows.iter().map(|r| r[reward].parse().unwrap()).collect();
+    let from_bag: Vec<f64> = summary["episode_rewards"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(from_bag, from_csv);
+    // Trajectories carry the URDF's joint names.
+    assert_eq!(
+        summary["joint_names"],
+        serde_json::json!([
+            "lwr_joint_1",
+            "lwr_joint_2",
+            "lwr_joint_3",
+            "lwr_joint_4",
+            "lwr_joint_5",
+            "lwr_joint_6",
+            "lwr_joint_7"
+        ])
+    );
+}
