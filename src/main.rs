@@ -89,6 +89,14 @@ struct TrainArgs {
     /// Over DDS: do not restart a node that dies (fail the run instead).
     #[arg(long, conflicts_with = "in_process")]
     no_respawn: bool,
+    /// Over DDS: a ROS 2 parameter file given to every node (after the embedded defaults), e.g.
+    /// to change timeouts or the executor's limits.
+    #[arg(long, conflicts_with = "in_process")]
+    node_params: Option<PathBuf>,
+    /// Continue the interrupted run over DDS in this directory, with its own command line
+    /// (saved in DIR/state/command.json); the other flags are ignored.
+    #[arg(long, value_name = "DIR", conflicts_with = "in_process")]
+    resume: Option<PathBuf>,
     /// Episodes of learning.
     #[arg(long, default_value_t = 1500)]
     episodes: u64,
@@ -401,8 +409,28 @@ fn train_hockey_over_dds(
         format!("[{}]", items.join(", "))
     };
     let depth = args.state_source == StateSource::Depth;
+    let state = dir.join("state");
+    let resuming = args.resume.is_some();
+    if !resuming {
+        // A fresh run: the state of an earlier run in this directory must not be resumed.
+        if state.exists() {
+            std::fs::remove_dir_all(&state)
+                .with_context(|| format!("removing the old {}", state.display()))?;
+        }
+        std::fs::create_dir_all(&state).with_context(|| format!("creating {}", state.display()))?;
+        let command: Vec<String> = std::env::args().collect();
+        std::fs::write(
+            state.join("command.json"),
+            serde_json::to_string_pretty(&command)?,
+        )?;
+    }
+    let absolute = |path: &Path| std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
+    let node_params = args.node_params.as_deref().map(absolute);
     let ros = |rules: &[String]| {
         let mut all = vec!["--ros-args".to_owned()];
+        if let Some(file) = &node_params {
+            all.extend(["--params-file".to_owned(), file.display().to_string()]);
+        }
         all.extend(rules.iter().cloned());
         all
     };
@@ -414,6 +442,10 @@ fn train_hockey_over_dds(
         p(format!("initial_std:={}", list(&initial.std))),
         p(format!("option_spread:={:?}", initial.option_spread)),
         p("use_sim_time:=true".into()),
+        p(format!(
+            "checkpoint_dir:={}",
+            absolute(&state.join("learner")).display()
+        )),
     ]
     .concat();
     learner_rules.extend(hireps_overrides(config)?);
@@ -421,6 +453,10 @@ fn train_hockey_over_dds(
         p(format!("episodes:={}", args.episodes)),
         p(format!("seed:={seed}")),
         p("use_sim_time:=true".into()),
+        p(format!(
+            "progress_file:={}",
+            absolute(&state.join("episode_manager.json")).display()
+        )),
     ]
     .concat();
     if !depth {
@@ -444,6 +480,8 @@ fn train_hockey_over_dds(
         episodes: args.episodes,
         log_dir: dir.join("logs"),
         respawn: !args.no_respawn,
+        journal: state.join("results.jsonl"),
+        resume: resuming,
     };
     let bar = progress(
         args.episodes,
@@ -478,6 +516,26 @@ fn train_hockey_over_dds(
 }
 
 fn train(args: &TrainArgs) -> Result<()> {
+    if let Some(dir) = &args.resume {
+        let saved = dir.join("state").join("command.json");
+        let text = std::fs::read_to_string(&saved)
+            .with_context(|| format!("reading {} (was DIR trained over DDS?)", saved.display()))?;
+        let command: Vec<String> = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a saved command line", saved.display()))?;
+        let Command::Train(mut original) = Cli::try_parse_from(&command)?.command else {
+            bail!("{}: not a `hockey train` command line", saved.display());
+        };
+        if original.run.compare {
+            bail!(
+                "--resume continues single runs; {} was a --compare",
+                dir.display()
+            );
+        }
+        original.out = dir.clone();
+        original.resume = Some(dir.clone());
+        println!("resuming: {}", command.join(" "));
+        return train(&original);
+    }
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }

@@ -8,6 +8,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -107,6 +108,61 @@ pub struct NodeSetPlan {
     pub log_dir: PathBuf,
     /// Restart a node that dies (not the episode manager once it has finished).
     pub respawn: bool,
+    /// Every result and status received, one JSON line each, so that a resumed run has them.
+    pub journal: PathBuf,
+    /// Continue from the journal (and the nodes' own state files) instead of starting afresh.
+    pub resume: bool,
+}
+
+/// One line of the journal.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum JournalEntry {
+    Episode(EpisodeResult),
+    Status(LearnerStatus),
+}
+
+/// What was received so far: valid and invalid episodes, and updates by iteration.
+#[derive(Default)]
+struct Received {
+    valid: BTreeMap<u64, EpisodeResult>,
+    invalid: BTreeMap<u64, String>,
+    updates: BTreeMap<u64, LearnerStatus>,
+}
+
+impl Received {
+    /// Files one entry; true if it was news (not a repeat of a received one).
+    fn file(&mut self, entry: &JournalEntry) -> bool {
+        match entry {
+            // A repeat (transient-local replay, a restarted manager re-running the episode in
+            // flight) is the same episode: counted once.
+            JournalEntry::Episode(r) if r.valid => {
+                self.invalid.remove(&r.episode);
+                self.valid.insert(r.episode, r.clone()).is_none()
+            }
+            JournalEntry::Episode(r) => {
+                !self.valid.contains_key(&r.episode)
+                    && self
+                        .invalid
+                        .insert(r.episode, r.failure_reason.clone())
+                        .is_none()
+            }
+            JournalEntry::Status(s) => self.updates.insert(s.iteration, s.clone()).is_none(),
+        }
+    }
+
+    /// Reads a journal written by an interrupted run (a torn last line is skipped).
+    fn load(path: &Path) -> Result<Self> {
+        let mut received = Self::default();
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        for line in text.lines() {
+            if let Ok(entry) = serde_json::from_str::<JournalEntry>(line) {
+                received.file(&entry);
+            }
+        }
+        Ok(received)
+    }
 }
 
 /// What came back over DDS.
@@ -180,61 +236,74 @@ async fn run_async(
     }
     drop((results, statuses));
     node.shutdown().await;
-    let (valid, invalid, updates) = outcome?;
-    let records = attach_updates(valid, updates);
+    let received = outcome?;
+    let records = attach_updates(
+        received.valid.into_values().collect(),
+        received.updates.into_values().collect(),
+    );
     Ok(NodeSetRun {
         records,
-        invalid,
+        invalid: received.invalid.into_iter().collect(),
         restarts: processes.iter().map(|p| (p.name, p.restarts)).collect(),
     })
 }
 
-type Collected = (Vec<EpisodeResult>, Vec<(u64, String)>, Vec<LearnerStatus>);
-
 /// Collects results until enough valid ones came; restarts dead nodes; fails if the episode
-/// manager gives up or nothing arrives for a long time.
+/// manager gives up or nothing arrives for a long time. Every new result goes to the journal.
 async fn watch(
     plan: &NodeSetPlan,
     bar: &ProgressBar,
     processes: &mut [NodeProcess],
     results: &ros_common::ros2_client::Subscription<EpisodeResult>,
     statuses: &ros_common::ros2_client::Subscription<LearnerStatus>,
-) -> Result<Collected> {
+) -> Result<Received> {
     // No result for this long means the set is stuck, whatever its logs say.
     const SILENCE: Duration = Duration::from_secs(120);
+    let mut received = if plan.resume && plan.journal.exists() {
+        Received::load(&plan.journal)?
+    } else {
+        Received::default()
+    };
+    bar.set_position(received.valid.len() as u64);
+    let mut journal = File::options()
+        .create(true)
+        .append(true)
+        .open(&plan.journal)
+        .with_context(|| format!("opening {}", plan.journal.display()))?;
+    let mut keep = |received: &mut Received, entry: JournalEntry| -> Result<bool> {
+        let news = received.file(&entry);
+        if news {
+            writeln!(journal, "{}", serde_json::to_string(&entry)?)
+                .with_context(|| format!("writing {}", plan.journal.display()))?;
+        }
+        Ok(news)
+    };
     let result_stream = results.async_stream();
     let status_stream = statuses.async_stream();
     futures::pin_mut!(result_stream, status_stream);
-    let mut valid: BTreeMap<u64, EpisodeResult> = BTreeMap::new();
-    let mut invalid: BTreeMap<u64, String> = BTreeMap::new();
-    let mut updates: BTreeMap<u64, LearnerStatus> = BTreeMap::new();
     let mut last_progress = Instant::now();
     let mut check = tokio::time::interval(Duration::from_millis(200));
-    while (valid.len() as u64) < plan.episodes {
+    while (received.valid.len() as u64) < plan.episodes {
         tokio::select! {
-            message = result_stream.next() => match message {
+            message = ros_common::next_sample(&mut result_stream, results) => match message {
                 Some(Ok((result, _))) => {
                     last_progress = Instant::now();
-                    if result.valid {
-                        // A repeat (transient-local replay after a restart) is the same episode.
-                        if valid.insert(result.episode, result).is_none() {
-                            bar.inc(1);
-                        }
-                    } else {
-                        invalid.insert(result.episode, result.failure_reason);
+                    let valid = result.valid;
+                    if keep(&mut received, JournalEntry::Episode(result))? && valid {
+                        bar.inc(1);
                     }
                 }
                 Some(Err(e)) => log::warn!("episode result: {e:?}"),
                 None => bail!("the episode result stream ended"),
             },
-            message = status_stream.next() => match message {
+            message = ros_common::next_sample(&mut status_stream, statuses) => match message {
                 Some(Ok((status, _))) => {
                     bar.set_message(format!(
                         "mean reward {:.2}, max KL {:.2}",
                         status.mean_reward,
                         status.kl.iter().copied().fold(0.0, f64::max)
                     ));
-                    updates.insert(status.iteration, status);
+                    keep(&mut received, JournalEntry::Status(status))?;
                 }
                 Some(Err(e)) => log::warn!("learner status: {e:?}"),
                 None => bail!("the learner status stream ended"),
@@ -242,11 +311,10 @@ async fn watch(
             _ = check.tick() => {
                 for process in processes.iter_mut() {
                     let Ok(Some(status)) = process.child.try_wait() else { continue };
-                    let finished = process.name == "episode_manager" && status.success();
-                    if finished {
+                    if process.name == "episode_manager" && status.success() {
                         continue;
                     }
-                    if !plan.respawn || process.name == "episode_manager" && process.restarts >= 3 {
+                    if !plan.respawn {
                         bail!(
                             "node {} exited ({status}); the end of {}:\n{}",
                             process.name,
@@ -255,7 +323,7 @@ async fn watch(
                         );
                     }
                     process.restarts += 1;
-                    log::warn!("node {} exited ({status}); restarting it", process.name);
+                    bar.println(format!("node {} exited ({status}); restarting it", process.name));
                     process.child = start(process.name, &process.args, &process.log_path)?;
                 }
                 if last_progress.elapsed() > SILENCE {
@@ -270,17 +338,13 @@ async fn watch(
     while Instant::now() < deadline {
         match tokio::time::timeout(Duration::from_millis(100), status_stream.next()).await {
             Ok(Some(Ok((status, _)))) => {
-                updates.insert(status.iteration, status);
+                keep(&mut received, JournalEntry::Status(status))?;
             }
             Ok(_) => break,
             Err(_) => {}
         }
     }
-    Ok((
-        valid.into_values().collect(),
-        invalid.into_iter().collect(),
-        updates.into_values().collect(),
-    ))
+    Ok(received)
 }
 
 /// Valid results in episode order, each update report on the episode that triggered it (the

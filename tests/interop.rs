@@ -606,11 +606,14 @@ fn e_hostile_inputs_neither_kill_a_node_nor_break_a_limit() {
         !report["probe"]["executor"].is_null(),
         "executor silent after the barrage"
     );
+    // The learner's probe asks for episode 990000, far ahead of the run: the learner refuses
+    // such a request as not of this run (a forged one would otherwise stall it). That it still
+    // answers is shown by the valid episodes after the barrage, checked below.
     assert!(
-        !report["probe"]["learner"].is_null(),
-        "learner silent after the barrage"
+        report["probe"]["learner"].is_null(),
+        "the learner answered an implausible episode: {}",
+        report["probe"]["learner"]
     );
-    assert_eq!(report["probe"]["learner"]["omega_finite"], true);
     assert_eq!(report["reset_replies"]["non_finite_positions"], 0);
     assert!(
         report["episode_results"]["valid_after_barrage"]

@@ -5,8 +5,9 @@
 //! every decision here is unit-testable.
 //!
 //! Rules (see [`ExecutorNode::on_parameters`]):
-//! - each `(episode, step)` is answered once; a repeat right after it (a transient-local replay)
-//!   is [`Response::Duplicate`] and gets no answer;
+//! - each `(episode, step)` is answered once, in increasing order; one at or before the last
+//!   answered (a transient-local replay, an old answer re-sent by a restarted learner) or more
+//!   than [`MAX_EPISODE_JUMP`] episodes ahead is [`Response::Duplicate`] and gets no answer;
 //! - parameters are rejected (status `REJECTED`, nothing sent to the arm) while the safety stop
 //!   is engaged, when malformed (not finite, `omega` not 2 values per joint, `duration` not > 0),
 //!   when `joint_names` are not exactly the URDF's joints (any order: omega is reordered), when
@@ -110,10 +111,14 @@ pub enum SetupError {
     Assets(#[from] crate::AssetError),
 }
 
+/// How far ahead of the last answered episode a command may be (invalid episodes count too).
+pub const MAX_EPISODE_JUMP: u64 = 10_000;
+
 /// What to do with one parameters message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Response {
-    /// This `(episode, step)` was just answered: nothing to publish (log it).
+    /// This `(episode, step)` is at or before the last answered (a replay), or implausibly far
+    /// ahead of it: nothing to publish (log it).
     Duplicate {
         /// Episode of the repeat.
         episode: u64,
@@ -265,10 +270,20 @@ impl ExecutorNode {
         engaged.then(|| stop_trajectory(&self.joint_names, Time::default()))
     }
 
+    /// Whether any `/joint_states` with our joints has arrived (usable or not).
+    pub fn has_heard_the_arm(&self) -> bool {
+        !matches!(self.arm, ArmState::Unknown)
+    }
+
     /// Answers one parameters message at time `now` (the status stamp); see the module docs.
     pub fn on_parameters(&mut self, message: &PrimitiveParameters, now: Time) -> Response {
         let key = (message.episode, message.step);
-        if self.last_answered == Some(key) {
+        // Commands move forward: (episode, step) only grows in a run, so one at or before the
+        // last answered is a replay (a restarted learner re-sending an old answer), and one
+        // implausibly far ahead is not of this run (it would make every real one look old).
+        if let Some(last) = self.last_answered
+            && (key <= last || key.0 > last.0.saturating_add(MAX_EPISODE_JUMP))
+        {
             return Response::Duplicate {
                 episode: key.0,
                 step: key.1,

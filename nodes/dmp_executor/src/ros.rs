@@ -11,6 +11,7 @@
 //! | `~/status` | hockey_msgs/ExecutorStatus | `results()` |
 
 use std::path::Path;
+use std::time::Duration;
 
 use anyhow::Context;
 use futures::StreamExt;
@@ -26,6 +27,9 @@ use crate::node::{
     ExecutorNode, ExecutorParams, JOINT_STATES_TOPIC, PARAMETERS_TOPIC, Response,
     SAFETY_STOP_TOPIC, STATUS_TOPIC, TRAJECTORY_TOPIC,
 };
+
+/// How long a command may wait for the first `/joint_states` after the executor started.
+const FIRST_STATE_WAIT: Duration = Duration::from_secs(2);
 
 /// The node's name as written in code.
 pub const NODE_NAME: &str = "dmp_executor";
@@ -102,6 +106,9 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                 log::error!("{fqn}: publishing {TRAJECTORY_TOPIC}: {e:?}");
             }
         };
+        // A command that came before any joint state, and until when it may wait for one.
+        let mut held: Option<(PrimitiveParameters, tokio::time::Instant)> = None;
+        let far_future = || tokio::time::Instant::now() + Duration::from_secs(3600);
         loop {
             tokio::select! {
                 // The safety stop first, then the freshest joint state before a plan.
@@ -126,11 +133,14 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                         if let Some(news) = logic.on_joint_state(&state) {
                             log::info!("{fqn}: {news}");
                         }
+                        if let Some((message, _)) = held.take() {
+                            answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                        }
                     }
                     Some(Err(e)) => log::warn!("{fqn}: reading {JOINT_STATES_TOPIC}: {e:?}"),
                     None => break,
                 },
-                message = parameter_stream.next() => match message {
+                message = ros_common::next_sample(&mut parameter_stream, &parameters) => match message {
                     Some(Ok((message, info))) => {
                         let sent_ns = info.source_timestamp().map(|t| t.to_nanos());
                         if sent_ns.is_some_and(|sent| sent < started_ns) {
@@ -142,6 +152,9 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                                 message.episode,
                                 message.step
                             );
+                        } else if !logic.has_heard_the_arm() {
+                            // Just started: the first joint state is usually on its way.
+                            held = Some((message, tokio::time::Instant::now() + FIRST_STATE_WAIT));
                         } else {
                             answer(&fqn, &mut logic, &message, &clock, &send, &status);
                         }
@@ -149,6 +162,14 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                     Some(Err(e)) => log::warn!("{fqn}: reading {PARAMETERS_TOPIC}: {e:?}"),
                     None => break,
                 },
+                // No joint state in time: answered now, which rejects it and says why.
+                _ = tokio::time::sleep_until(held.as_ref().map_or_else(far_future, |h| h.1)),
+                    if held.is_some() =>
+                {
+                    if let Some((message, _)) = held.take() {
+                        answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                    }
+                }
             }
         }
         log::info!("{fqn}: a subscription stream ended, executor stopped");
@@ -168,7 +189,8 @@ fn answer(
     match logic.on_parameters(message, clock.now()) {
         Response::Duplicate { episode, step } => {
             log::info!(
-                "{fqn}: episode {episode} step {step} already answered: ignoring the repeat"
+                "{fqn}: episode {episode} step {step} is at or before the last answered, or \
+                 implausibly far ahead: ignored"
             );
         }
         Response::Answer {

@@ -4,8 +4,8 @@
 //!
 //! | topic (as written, remappable) | type | QoS |
 //! |---|---|---|
-//! | `/puck_tracker/target_puck` (subscribed) | geometry_msgs/PointStamped | `reliable(10)` |
-//! | `/puck_tracker/control_puck` (subscribed, `referee.source: tracker`) | geometry_msgs/PointStamped | `reliable(10)` |
+//! | `/puck_tracker/target_puck` (subscribed) | geometry_msgs/PointStamped | `sensor_data()` (see below) |
+//! | `/puck_tracker/control_puck` (subscribed, `referee.source: tracker`) | geometry_msgs/PointStamped | `sensor_data()` |
 //! | `/simulator/strike_result` (subscribed) | hockey_msgs/StrikeResult | `results()` |
 //! | `/learner/primitive_parameters` (subscribed) | hockey_msgs/PrimitiveParameters | `commands()` |
 //! | `/dmp_executor/status` (subscribed) | hockey_msgs/ExecutorStatus | `results()` |
@@ -19,7 +19,6 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::{Context, bail};
-use futures::StreamExt;
 use hockey_msgs::RosMessage;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::geometry_msgs::PointStamped;
@@ -38,7 +37,7 @@ use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
 
 use crate::remote::{Inbound, Link, Outbound, RefereeConfig, Timeouts, remote_pair};
-use crate::{Outcome, Progress, train_from};
+use crate::{InvalidEpisode, Outcome, Progress, train_from};
 
 /// Topics and services as written in code (remappable).
 pub const TARGET_TOPIC: &str = "/puck_tracker/target_puck";
@@ -56,6 +55,8 @@ pub const DECISION_TOPIC: &str = "~/decision_request";
 pub const STRIKE_TOPIC: &str = "~/strike_result";
 /// Our episode results.
 pub const EPISODE_TOPIC: &str = "~/episode_result";
+/// How long the node stays after the last episode (see the end of [`run`]).
+const LINGER: Duration = Duration::from_secs(5);
 /// The pause after an invalid episode.
 const RETRY_DELAY: Duration = Duration::from_millis(500);
 /// The reset service.
@@ -84,7 +85,8 @@ pub struct ManagerConfig {
     /// How long to wait at start for the reset service and the learner (s).
     pub startup_timeout_s: f64,
     /// Where the run's progress is kept (JSON, replaced atomically after every episode); a
-    /// restarted manager continues from it. Empty: not kept.
+    /// restarted manager continues from it, the episode it interrupted counted invalid.
+    /// Empty: not kept.
     #[serde(default)]
     pub progress_file: String,
 }
@@ -151,7 +153,7 @@ fn forward<M: RosMessage + Send + Sync + 'static>(
     tokio::spawn(async move {
         let stream = subscription.async_stream();
         futures::pin_mut!(stream);
-        while let Some(message) = stream.next().await {
+        while let Some(message) = ros_common::next_sample(&mut stream, &subscription).await {
             match message {
                 Ok((message, _)) => {
                     if inbox.send(wrap(message)).is_err() {
@@ -272,13 +274,17 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
     let (inbox_tx, inbox) = mpsc::unbounded_channel();
     let mut tasks = vec![
         forward(
-            node.create_subscription::<PointStamped>(TARGET_TOPIC, &qos::reliable(10))?,
+            // Best-effort: a reliable writer waits for every reliable reader's acknowledgements,
+            // and a killed manager's reader lingers in discovery for its DDS lease (~50 s),
+            // stalling the simulator's puck stream for everyone. A lost sample costs nothing:
+            // the simulator republishes the resting pucks every 0.1 s.
+            node.create_subscription::<PointStamped>(TARGET_TOPIC, &qos::sensor_data())?,
             inbox_tx.clone(),
             Inbound::Target,
             node.names().resolve_topic(TARGET_TOPIC)?,
         ),
         forward(
-            node.create_subscription::<PointStamped>(CONTROL_TOPIC, &qos::reliable(10))?,
+            node.create_subscription::<PointStamped>(CONTROL_TOPIC, &qos::sensor_data())?,
             inbox_tx.clone(),
             Inbound::Control,
             node.names().resolve_topic(CONTROL_TOPIC)?,
@@ -337,23 +343,39 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
     };
     let progress_file =
         (!config.progress_file.is_empty()).then(|| PathBuf::from(&config.progress_file));
-    let mut progress = match &progress_file {
-        Some(path) => load_progress(path, config.seed)?,
-        None => Progress::default(),
-    };
-    if progress.next_episode > 0 {
-        log::info!(
-            "{fqn}: resuming at episode {} ({} valid, {} invalid so far)",
-            progress.next_episode,
-            progress.valid,
-            progress.invalid
-        );
+    let mut progress = Progress::default();
+    let mut interrupted = None;
+    if let Some(path) = &progress_file {
+        if path.exists() {
+            // The file names the episode that was about to run or running when the last
+            // manager stopped: it may have moved the world (and the executor refuses its
+            // commands again), so it is given up as invalid, never run twice.
+            progress = load_progress(path, config.seed)?;
+            interrupted = Some(InvalidEpisode {
+                episode: progress.next_episode,
+                reason: "interrupted: the episode manager restarted".into(),
+            });
+            progress.next_episode += 1;
+            progress.invalid += 1;
+            log::info!(
+                "{fqn}: resuming at episode {} ({} valid, {} invalid so far)",
+                progress.next_episode,
+                progress.valid,
+                progress.invalid
+            );
+        }
+        save_progress(path, config.seed, progress)?;
     }
     let worker_fqn = fqn.clone();
     let outcome = tokio::task::spawn_blocking(move || {
         let (mut world, mut policy) =
             remote_pair(link, shape, config.reward, config.referee, config.timeouts);
         policy.resume_after(progress.valid);
+        if let Some(invalid) = &interrupted
+            && let Err(e) = world.publish_invalid(invalid)
+        {
+            log::warn!("{worker_fqn}: {e}");
+        }
         train_from(
             &mut world,
             &mut policy,
@@ -402,8 +424,10 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
         log.records.len(),
         log.invalid.len()
     );
-    // Let reliable readers fetch the last results before the participant goes away.
-    tokio::time::sleep(Duration::from_millis(500)).await;
+    // Let reliable readers fetch the last results before the participant goes away: a lost
+    // datagram is repaired only after the next heartbeat, so stay a while (a launcher that has
+    // everything stops the node sooner).
+    tokio::time::sleep(LINGER).await;
     for task in tasks.drain(..) {
         task.abort();
     }

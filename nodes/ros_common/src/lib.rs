@@ -53,6 +53,7 @@ mod node;
 pub mod params;
 pub mod qos;
 pub mod recorder;
+mod sample;
 pub mod service;
 
 pub use args::RosArgs;
@@ -68,3 +69,4 @@ pub use node::{
 pub use params::{NodeParams, ParamFile, ParamValue};
 /// The ros2-client crate this one is built on, for what [`RosNode`] does not wrap.
 pub use ros2_client;
+pub use sample::{FALLBACK_POLL, next_sample};

@@ -20,7 +20,6 @@
 use std::time::Duration;
 
 use anyhow::Context as _;
-use futures::StreamExt;
 use hockey_msgs::RosMessage;
 use hockey_msgs::geometry_msgs::PointStamped;
 use hockey_msgs::msg::StrikeResult;
@@ -200,7 +199,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                     }
                     Err(e) => log::warn!("{fqn}: {e}"),
                 },
-                message = stream.next() => match message {
+                message = ros_common::next_sample(&mut stream, &trajectories) => match message {
                     Some(Ok((trajectory, _))) => {
                         let label = logic.next_label();
                         let outcome = off_runtime(logic, move |l| l.execute(&trajectory)).await;
