@@ -4,6 +4,7 @@
 pub mod evaluate;
 pub mod hockey;
 pub mod node_set;
+pub mod operator;
 pub mod recording;
 pub mod report;
 pub mod status;

@@ -31,9 +31,19 @@ enum Command {
     Evaluate(EvaluateArgs),
     /// Learn the paper's via-point task (Sec. IV-B) in process, time-indexed or episodic.
     ViaPoint(ViaPointArgs),
+    /// On a real robot: serve the episode manager's reset requests by asking an operator to
+    /// place the puck (`hockey operator`, then remap /simulator/reset_puck:=/operator/reset_puck).
+    Operator(OperatorArgs),
     /// Run one ROS 2 node of the set in this process (what `hockey train` starts as children;
     /// the same as the node's own binary): `hockey node learner --ros-args -p seed:=3`.
     Node(NodeArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct OperatorArgs {
+    /// ROS arguments (`--ros-args ...`).
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    args: Vec<String>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -140,7 +150,16 @@ fn main() -> Result<()> {
         Command::Train(args) => train(&args),
         Command::Evaluate(args) => evaluate(&args),
         Command::ViaPoint(args) => via_point(&args),
-        Command::Node(args) => std::process::exit(run_node(args)),
+        Command::Node(args) => exit_with(run_node(args)),
+        Command::Operator(args) => {
+            let argv = std::iter::once("operator".to_owned()).chain(args.args);
+            exit_with(ros_common::node_main_with_args(
+                "operator",
+                &["hockey"],
+                argv,
+                hockey::operator::run,
+            ))
+        }
     }
 }
 
@@ -334,10 +353,15 @@ fn train_hockey_run(
     Ok(records)
 }
 
+/// Ends the process with a node's exit code.
+fn exit_with(code: std::process::ExitCode) -> ! {
+    std::process::exit(i32::from(code != std::process::ExitCode::SUCCESS))
+}
+
 /// Runs one node until it ends; returns its exit code.
-fn run_node(args: NodeArgs) -> i32 {
+fn run_node(args: NodeArgs) -> std::process::ExitCode {
     let argv = |name: &str| std::iter::once(name.to_owned()).chain(args.args.iter().cloned());
-    let code = match args.name {
+    match args.name {
         NodeName::Simulator => ros_common::node_main_with_args(
             "simulator",
             &["simulator"],
@@ -368,11 +392,6 @@ fn run_node(args: NodeArgs) -> i32 {
             argv("episode_manager"),
             episode_manager::ros::run_node,
         ),
-    };
-    if code == std::process::ExitCode::SUCCESS {
-        0
-    } else {
-        1
     }
 }
 

@@ -11,6 +11,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::Duration;
 
 fn hockey() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hockey"))
@@ -198,4 +199,71 @@ fn recorded_bag_reads_back_in_rosbags() {
             "lwr_joint_7"
         ])
     );
+}
+
+/// `hockey operator` answers a reset once Enter is pressed, with the start the seed draws.
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn the_operator_answers_a_reset_after_enter() {
+    use hockey_msgs::srv::{ResetPuck, ResetPuckRequest};
+    use std::io::Write;
+    ros_common::assert_loopback_only_network();
+    let mut operator = hockey()
+        .arg("operator")
+        .env("ROS_DOMAIN_ID", "64")
+        .stdin(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    let response = runtime.block_on(async {
+        let mut node = ros_common::RosNode::builder("reset_caller")
+            .domain_id(64)
+            .build()
+            .unwrap();
+        let client = ros_common::service::create_client::<ResetPuck>(
+            &mut node,
+            "/operator/reset_puck",
+            &ros_common::qos::reliable(10),
+        )
+        .unwrap();
+        tokio::time::timeout(Duration::from_secs(20), client.wait_for_server(&node))
+            .await
+            .expect("the operator's service appears");
+        let request = ResetPuckRequest {
+            sample: true,
+            seed: 77,
+            episode: 5,
+            ..ResetPuckRequest::default()
+        };
+        let mut stdin = operator.stdin.take().unwrap();
+        // The operator presses Enter while the request waits (the first one may be lost).
+        let pressing = std::thread::spawn(move || {
+            for _ in 0..40 {
+                std::thread::sleep(Duration::from_millis(250));
+                if writeln!(stdin).is_err() {
+                    break;
+                }
+            }
+        });
+        let mut answer = None;
+        for _ in 0..10 {
+            if let Ok(response) = client.call(request, Duration::from_secs(2)).await {
+                answer = Some(response);
+                break;
+            }
+        }
+        drop(client);
+        node.shutdown().await;
+        let _ = pressing.join();
+        answer.expect("a reset response")
+    });
+    let _ = operator.kill();
+    let _ = operator.wait();
+    assert!(response.success, "{}", response.message);
+    let expected = hockey::hockey::HockeyTask::embedded()
+        .unwrap()
+        .world()
+        .target_start_from_seed(77);
+    assert_eq!([response.position.x, response.position.y], expected);
 }

@@ -1,7 +1,8 @@
 //! The executor over DDS: the runner on one RosNode (in this process), a fake arm and learner on
 //! another publishing `/joint_states` and `PrimitiveParameters`, receiving the JointTrajectory
 //! on the arm topic and the ExecutorStatus; then the latency from publishing parameters to
-//! receiving the trajectory over 200 messages, and the safety stop.
+//! receiving the trajectory over 200 messages (printed; `scripts/bench.sh` runs it in release
+//! with more), and the safety stop.
 //!
 //! DDS discovery multicasts, so this test is `#[ignore]`d and refuses to run unless this
 //! process's network namespace has only `lo` (the project's network rule). Run it with
@@ -22,7 +23,13 @@ use ros_common::{RosNode, qos};
 
 /// An unusual domain, so that even a mistake could not disturb a real ROS graph.
 const DOMAIN: u16 = 89;
-const ROUNDS: u32 = 200;
+/// Latency rounds; `HOCKEY_LATENCY_ROUNDS` overrides (scripts/bench.sh uses 2000, release).
+fn rounds() -> u32 {
+    std::env::var("HOCKEY_LATENCY_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(200)
+}
 const TIMEOUT: Duration = Duration::from_secs(5);
 
 /// The next message of a subscription stream within `TIMEOUT`.
@@ -133,8 +140,9 @@ async fn parameters_in_trajectory_and_status_out() -> anyhow::Result<()> {
     }
 
     // Latency: publish -> trajectory received, one message at a time.
-    let mut latencies = Vec::with_capacity(ROUNDS as usize);
-    for k in 0..ROUNDS {
+    let rounds = rounds();
+    let mut latencies = Vec::with_capacity(rounds as usize);
+    for k in 0..rounds {
         let sent = Instant::now();
         parameters.publish(message(1, k))?;
         let received = next(&mut trajectory_stream, "trajectory")
@@ -150,7 +158,7 @@ async fn parameters_in_trajectory_and_status_out() -> anyhow::Result<()> {
     let median = latencies[latencies.len() / 2];
     let p99 = latencies[(latencies.len() * 99).div_ceil(100) - 1];
     println!(
-        "PrimitiveParameters -> JointTrajectory over DDS ({ROUNDS} messages, {} points each): \
+        "PrimitiveParameters -> JointTrajectory over DDS ({rounds} messages, {} points each): \
          median {:.3} ms, p99 {:.3} ms, max {:.3} ms",
         trajectory.points.len(),
         ms(median),
