@@ -1039,6 +1039,48 @@ mod tests {
         assert_eq!(rewards.iter().map(|r| r.0).collect::<Vec<_>>(), [0, 2, 3]);
     }
 
+    /// The tracker referee: the gap of the closest approach seen, a strike over once both
+    /// pucks rest, the target out of play beyond the area.
+    #[test]
+    fn the_tracker_referee_judges_from_tracked_pucks() {
+        let config = RefereeConfig {
+            source: RefereeSource::Tracker,
+            ..RefereeConfig::default()
+        };
+        let at = |ms: i64, x: f64, y: f64| PointStamped {
+            header: Header {
+                stamp: Time::from_nanos(ms * 1_000_000).unwrap(),
+                frame_id: "base_link".into(),
+            },
+            point: Point { x, y, z: 0.0 },
+        };
+        let mut strike = TrackedStrike::new(Time::from_nanos(1_000_000_000).unwrap());
+        // Older than the strike, and not finite: ignored.
+        strike.observe(&config, true, at(900, 9.0, 9.0));
+        strike.observe(&config, false, at(1_100, f64::NAN, 0.0));
+        // The control puck flies at the target (at 1.5, 0) and stops 0.1 m short of it.
+        for i in 0..=40 {
+            let ms = 1_000 + 33 * i;
+            strike.observe(&config, true, at(ms, 1.5, 0.0));
+            let x = (0.6 + 0.05 * f64::from(i as u32)).min(1.5 - 0.1 - 2.0 * 0.038);
+            strike.observe(&config, false, at(ms, x, 0.0));
+        }
+        assert!((strike.min_gap_m - 0.1).abs() < 1e-9, "{}", strike.min_gap_m);
+        // Not over before the primitive's duration, nor before both rested long enough.
+        assert!(strike.settled(&config, 5.0).is_none());
+        let result = strike.settled(&config, 0.5).expect("both at rest");
+        assert!(result.valid && result.target_in_play);
+        assert!((result.min_distance - 0.1).abs() < 1e-9);
+        assert_eq!(result.target_final.x, 1.5);
+        // A target beyond the area is out of play.
+        let mut far = TrackedStrike::new(Time::default());
+        for i in 0..30 {
+            far.observe(&config, true, at(33 * i, 3.9, 0.0));
+            far.observe(&config, false, at(33 * i, 0.6, 0.0));
+        }
+        assert!(!far.settled(&config, 0.0).unwrap().target_in_play);
+    }
+
     #[test]
     fn timeouts_must_be_positive() {
         assert!(Timeouts::default().validate().is_ok());

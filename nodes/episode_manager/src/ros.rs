@@ -176,6 +176,9 @@ struct DdsLink {
     episodes: Publisher<EpisodeResult>,
     reset: ServiceClient<ResetPuck>,
     clock: Arc<dyn Clock>,
+    /// Until the first reset has been answered, resets wait this long (the simulator may still
+    /// be starting).
+    startup: Option<Duration>,
 }
 
 impl Link for DdsLink {
@@ -211,11 +214,15 @@ impl Link for DdsLink {
         request: ResetPuckRequest,
         timeout: Duration,
     ) -> Result<ResetPuckResponse, String> {
+        let timeout = self.startup.map_or(timeout, |startup| startup.max(timeout));
         let deadline = std::time::Instant::now() + timeout;
         let attempt = Duration::from_millis(500).min(timeout);
         loop {
             match self.handle.block_on(self.reset.call(request, attempt)) {
-                Ok(response) => return Ok(response),
+                Ok(response) => {
+                    self.startup = None;
+                    return Ok(response);
+                }
                 Err(e) if std::time::Instant::now() + attempt > deadline => {
                     return Err(format!("reset: {e}"));
                 }
@@ -309,18 +316,9 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
         ),
     ];
     let reset = create_client::<ResetPuck>(node, RESET_SERVICE, &qos::reliable(10))?;
+    // No wait for the server's match event here: it was seen to be missed (the wait then never
+    // ends); the first reset instead retries for up to startup_timeout_s.
     let startup = Duration::from_secs_f64(config.startup_timeout_s.max(0.0));
-    if tokio::time::timeout(startup, reset.wait_for_server(node))
-        .await
-        .is_err()
-    {
-        bail!(
-            "no server of {} within {} s (parameter startup_timeout_s): is the simulator \
-             running?",
-            reset.name(),
-            config.startup_timeout_s
-        );
-    }
     let link = DdsLink {
         handle: Handle::current(),
         inbox,
@@ -329,6 +327,7 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
         episodes: node.create_publisher(EPISODE_TOPIC, &qos::results())?,
         reset,
         clock: node.clock(),
+        startup: Some(startup),
     };
     log::info!(
         "{fqn}: {} episodes of {} strikes, seed {}",
