@@ -358,8 +358,32 @@ fn exit_with(code: std::process::ExitCode) -> ! {
     std::process::exit(i32::from(code != std::process::ExitCode::SUCCESS))
 }
 
+/// Set by `hockey train` on the nodes it starts: the launcher's pid.
+const LAUNCHER_PID_ENV: &str = node_set::LAUNCHER_PID_ENV;
+
+/// A node started by a launcher ends when the launcher is gone (killed, say), so that no
+/// orphaned node set keeps running and a `--resume` starts from a quiet graph.
+fn exit_with_the_launcher() {
+    let Some(launcher) = std::env::var(LAUNCHER_PID_ENV)
+        .ok()
+        .and_then(|pid| pid.parse::<i32>().ok())
+    else {
+        return;
+    };
+    std::thread::spawn(move || {
+        loop {
+            if nix::unistd::getppid().as_raw() != launcher {
+                eprintln!("the launcher (pid {launcher}) is gone: stopping");
+                std::process::exit(1);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(200));
+        }
+    });
+}
+
 /// Runs one node until it ends; returns its exit code.
 fn run_node(args: NodeArgs) -> std::process::ExitCode {
+    exit_with_the_launcher();
     let argv = |name: &str| std::iter::once(name.to_owned()).chain(args.args.iter().cloned());
     match args.name {
         NodeName::Simulator => ros_common::node_main_with_args(

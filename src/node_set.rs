@@ -21,6 +21,9 @@ use indicatif::ProgressBar;
 use learner::{EpisodeSample, HealthReport};
 use ros_common::{RosArgs, RosNode, qos};
 
+/// The environment variable that tells a node its launcher's pid (it ends with the launcher).
+pub const LAUNCHER_PID_ENV: &str = "HOCKEY_LAUNCHER_PID";
+
 /// The nodes of the set, in start order (the simulator serves the reset the manager waits for;
 /// the manager starts last and ends the run).
 pub const NODES: [&str; 5] = [
@@ -65,6 +68,7 @@ fn start(name: &str, args: &[String], log_path: &Path) -> Result<Child> {
         .arg("node")
         .arg(name)
         .args(args)
+        .env(LAUNCHER_PID_ENV, std::process::id().to_string())
         .stdin(Stdio::null())
         .stdout(log.try_clone()?)
         .stderr(log)

@@ -32,7 +32,10 @@ pub async fn run(ros_args: RosArgs, own_args: Vec<String>) -> Result<()> {
                 }
             }
         });
-        eprintln!("{fqn}: serving {}; waiting for the episode manager", server.name());
+        eprintln!(
+            "{fqn}: serving {}; waiting for the episode manager",
+            server.name()
+        );
         Ok(tokio::spawn(async move {
             while let Ok((id, request)) = server.receive().await {
                 let [x, y] = if request.sample {

@@ -195,3 +195,46 @@ fn killing_every_node_in_turn_loses_and_duplicates_no_episode() {
         indices.last().unwrap() + 1 - 150
     );
 }
+
+/// `hockey train --resume`: the launcher killed mid-run (its nodes end with it), the run resumed
+/// from its state directory ends with the requested valid episodes, each once.
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn a_killed_run_resumes() {
+    ros_common::assert_loopback_only_network();
+    let _serial = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let out = tempdir("resume");
+    let mut child = train(83, &out, &[]);
+    let journal = out.join("state/results.jsonl");
+    let started = Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 40 {
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // Its nodes notice within 0.2 s and end.
+    std::thread::sleep(Duration::from_secs(1));
+    let resumed = Command::new(env!("CARGO_BIN_EXE_hockey"))
+        .args(["train", "--resume"])
+        .arg(&out)
+        .env("ROS_DOMAIN_ID", "83")
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let rows = episode_rows(&out);
+    assert_eq!(rows.len(), 150);
+    let indices: Vec<u64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert!(
+        indices.windows(2).all(|w| w[0] < w[1]),
+        "each episode once: {indices:?}"
+    );
+}

@@ -165,7 +165,41 @@ impl JointLimits {
                 }
             }
         }
+        // What the arm sees between samples: the velocity change over the interval, which may
+        // exceed the accelerations at the samples (e.g. where a position was clamped).
+        for (k, a) in self.stepwise_accelerations(trajectory) {
+            for (j, &a) in a.iter().enumerate() {
+                if a.is_nan() || a.abs() > self.acceleration[j] * (1.0 + SLACK) {
+                    return Err(DmpError::LimitExceeded {
+                        what: "acceleration between samples",
+                        joint: j,
+                        sample: k,
+                        value: a,
+                        limit: self.acceleration[j],
+                    });
+                }
+            }
+        }
         Ok(())
+    }
+
+    /// (k, (v[k+1] - v[k]) / (t[k+1] - t[k]) per joint) for every sample interval.
+    fn stepwise_accelerations<'a>(
+        &self,
+        trajectory: &'a Trajectory,
+    ) -> impl Iterator<Item = (usize, Vec<f64>)> + 'a {
+        let points: Vec<_> = trajectory.points().collect();
+        (1..points.len()).map(move |k| {
+            let (a, b) = (&points[k - 1], &points[k]);
+            let dt = b.time - a.time;
+            let accelerations = a
+                .velocities
+                .iter()
+                .zip(b.velocities)
+                .map(|(va, vb)| (vb - va) / dt)
+                .collect();
+            (k - 1, accelerations)
+        })
     }
 
     /// Brings `trajectory` within the limits (or rejects it, per `mode`).
@@ -209,6 +243,21 @@ impl JointLimits {
                             limit,
                         });
                     }
+                }
+            }
+        }
+        // Velocity changes between samples scale by 1/s^2 as well.
+        for (_, a) in self.stepwise_accelerations(trajectory) {
+            for (j, &a) in a.iter().enumerate() {
+                let needed = (a.abs() / self.acceleration[j]).sqrt();
+                if needed > scale {
+                    scale = needed;
+                    slowed_by = Some(LimitHit {
+                        joint: j,
+                        what: "acceleration between samples",
+                        value: a,
+                        limit: self.acceleration[j],
+                    });
                 }
             }
         }
@@ -313,7 +362,13 @@ mod tests {
             "1.1, 1.3 and 1.5 rad exceed 1.0"
         );
         assert!((limited.duration() - 2.0).abs() < 1e-12);
-        limits().check(&limited).unwrap();
+        // Where positions were clamped the velocity drops to 0 from one sample to the next: an
+        // acceleration the arm must not get, so the final check refuses such a trajectory.
+        let refused = limits().check(&limited).unwrap_err().to_string();
+        assert!(
+            refused.contains("acceleration between samples"),
+            "{refused}"
+        );
     }
 
     #[test]

@@ -137,6 +137,9 @@ impl StrikePlanner {
                 .rollout(start_positions, &vec![0.0; n], &goal, &goal_velocity)?;
         rollout.append_stop(&self.stop_deceleration)?;
         let (limited, mut report) = self.limits.enforce(&rollout, mode)?;
+        // Clamping positions can still leave a trajectory the arm must not get (a velocity
+        // jump where a position was clamped): refused, in process as in the executor node.
+        self.limits.check(&limited)?;
         report.clamped_goals = clamped_goals;
         Ok((limited, report))
     }

@@ -91,7 +91,9 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     /// Random goals (+-1.5 rad around the demonstration's, +-3 rad/s) and starts (+-0.3 rad
-    /// around the rest pose): the same bits as the old code.
+    /// around the rest pose): the same bits as the old code, except where the old code let a
+    /// velocity change between two samples exceed the acceleration limit (a clamped position):
+    /// the planner now slows such a strike down further, or refuses it.
     #[test]
     fn random_strikes_are_bit_identical(
         offsets in proptest::collection::vec(-1.5..1.5f64, 2 * JOINT_COUNT),
@@ -103,8 +105,21 @@ proptest! {
         let omega: Vec<f64> = demo.omega().iter().zip(&offsets).map(|(o, d)| o + 2.0 * d).collect();
         let rest: Vec<f64> = demo.start_positions().iter().zip(&start).map(|(r, d)| r + d).collect();
         let (expected, scale) = old.strike(&rest, &omega);
-        let (planned, report) = planner.plan(&rest, &omega, LimitMode::Clamp).unwrap();
-        prop_assert_eq!(bits(&planned), bits(&expected));
-        prop_assert_eq!(report.time_scale.to_bits(), scale.to_bits());
+        match planner.plan(&rest, &omega, LimitMode::Clamp) {
+            Ok((planned, report))
+                if report.slowed_by.is_some_and(|hit| hit.what == "acceleration between samples") =>
+            {
+                prop_assert!(report.time_scale > scale);
+                planner.limits().check(&planned).unwrap();
+            }
+            Ok((planned, report)) => {
+                prop_assert_eq!(bits(&planned), bits(&expected));
+                prop_assert_eq!(report.time_scale.to_bits(), scale.to_bits());
+            }
+            Err(e) => {
+                let text = e.to_string();
+                prop_assert!(text.contains("acceleration between samples"), "{}", text);
+            }
+        }
     }
 }

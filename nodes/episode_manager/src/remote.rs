@@ -1065,7 +1065,11 @@ mod tests {
             let x = (0.6 + 0.05 * f64::from(i as u32)).min(1.5 - 0.1 - 2.0 * 0.038);
             strike.observe(&config, false, at(ms, x, 0.0));
         }
-        assert!((strike.min_gap_m - 0.1).abs() < 1e-9, "{}", strike.min_gap_m);
+        assert!(
+            (strike.min_gap_m - 0.1).abs() < 1e-9,
+            "{}",
+            strike.min_gap_m
+        );
         // Not over before the primitive's duration, nor before both rested long enough.
         assert!(strike.settled(&config, 5.0).is_none());
         let result = strike.settled(&config, 0.5).expect("both at rest");
