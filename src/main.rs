@@ -555,6 +555,35 @@ fn train_hockey_over_dds(
         &HOCKEY_COLUMNS,
         hockey_columns,
     )?;
+    // The pucks' paths of the first, middle and last episodes, replayed in the simulator library
+    // from their reset seeds and primitives (the world is deterministic: the same strikes).
+    let mut replay = HockeyTask::embedded()?;
+    let count = run.records.len();
+    let mut pictures = Vec::new();
+    for i in [0, count / 2, count.saturating_sub(1)] {
+        let (Some(record), Some(&reset_seed)) = (run.records.get(i), run.reset_seeds.get(i)) else {
+            continue;
+        };
+        let start = replay.world().target_start_from_seed(reset_seed);
+        replay.start_episode(start);
+        for omega in &record.sample.omegas {
+            replay.strike(omega)?;
+        }
+        pictures.push((
+            format!(
+                "episode {}: reward {:.2} (zone {})",
+                record.episode,
+                record.sample.total_reward(),
+                record.sample.final_reward
+            ),
+            replay.strikes().iter().map(|s| s.paths.clone()).collect(),
+        ));
+    }
+    report::plot_episodes_top_down(
+        &dir.join("episodes-top-down.svg"),
+        &replay.zones(),
+        &pictures,
+    )?;
     Ok(run.records)
 }
 

@@ -173,6 +173,8 @@ impl Received {
 pub struct NodeSetRun {
     /// Valid episodes with the learner's update reports attached, in order.
     pub records: Vec<EpisodeRecord>,
+    /// The reset seed of each record (what the target puck's start was drawn from).
+    pub reset_seeds: Vec<u64>,
     /// Invalid episodes (index, reason).
     pub invalid: Vec<(u64, String)>,
     /// Node restarts (name, count), for the summary.
@@ -241,12 +243,12 @@ async fn run_async(
     drop((results, statuses));
     node.shutdown().await;
     let received = outcome?;
-    let records = attach_updates(
-        received.valid.into_values().collect(),
-        received.updates.into_values().collect(),
-    );
+    let valid: Vec<EpisodeResult> = received.valid.into_values().collect();
+    let reset_seeds = valid.iter().map(|r| r.seed).collect();
+    let records = attach_updates(valid, received.updates.into_values().collect());
     Ok(NodeSetRun {
         records,
+        reset_seeds,
         invalid: received.invalid.into_iter().collect(),
         restarts: processes.iter().map(|p| (p.name, p.restarts)).collect(),
     })

@@ -77,6 +77,9 @@ fn same_episodes_over_dds_and_in_process(domain: u16, algorithm: &str, episodes:
         &[&common[..], &["--in-process", "--out", local_out]].concat(),
     );
     train(domain, &[&common[..], &["--out", remote_out]].concat());
+    for file in ["updates.csv", "learning-curve.svg", "episodes-top-down.svg"] {
+        assert!(remote.join(file).is_file(), "{file} over DDS");
+    }
     let (header, in_process) = csv(&local.join("episodes.csv"));
     let (dds_header, over_dds) = csv(&remote.join("episodes.csv"));
     assert_eq!(header, dds_header);
