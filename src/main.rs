@@ -384,38 +384,23 @@ fn exit_with_the_launcher() {
 /// Runs one node until it ends; returns its exit code.
 fn run_node(args: NodeArgs) -> std::process::ExitCode {
     exit_with_the_launcher();
-    let argv = |name: &str| std::iter::once(name.to_owned()).chain(args.args.iter().cloned());
+    // Each node is its crate's `ros::run_node`, named as its binary (and its log target).
+    macro_rules! node {
+        ($krate:ident) => {
+            ros_common::node_main_with_args(
+                stringify!($krate),
+                &[stringify!($krate)],
+                std::iter::once(stringify!($krate).to_owned()).chain(args.args),
+                $krate::ros::run_node,
+            )
+        };
+    }
     match args.name {
-        NodeName::Simulator => ros_common::node_main_with_args(
-            "simulator",
-            &["simulator"],
-            argv("simulator"),
-            simulator::ros::run_node,
-        ),
-        NodeName::DmpExecutor => ros_common::node_main_with_args(
-            "dmp_executor",
-            &["dmp_executor"],
-            argv("dmp_executor"),
-            dmp_executor::ros::run_node,
-        ),
-        NodeName::Learner => ros_common::node_main_with_args(
-            "learner",
-            &["learner"],
-            argv("learner"),
-            learner::ros::run_node,
-        ),
-        NodeName::PuckTracker => ros_common::node_main_with_args(
-            "puck_tracker",
-            &["puck_tracker"],
-            argv("puck_tracker"),
-            puck_tracker::ros::run_node,
-        ),
-        NodeName::EpisodeManager => ros_common::node_main_with_args(
-            "episode_manager",
-            &["episode_manager"],
-            argv("episode_manager"),
-            episode_manager::ros::run_node,
-        ),
+        NodeName::Simulator => node!(simulator),
+        NodeName::DmpExecutor => node!(dmp_executor),
+        NodeName::Learner => node!(learner),
+        NodeName::PuckTracker => node!(puck_tracker),
+        NodeName::EpisodeManager => node!(episode_manager),
     }
 }
 
