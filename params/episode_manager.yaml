@@ -26,3 +26,4 @@ episode_manager:
       state_s: 5.0                  # puck observation after a reset or strike
     startup_timeout_s: 60.0         # waiting for the reset service at start
     progress_file: ""               # JSON kept after every episode; a restart continues from it
+    results_file: ""                # JSON lines of every valid episode result, kept as published

@@ -485,6 +485,10 @@ fn train_hockey_over_dds(
             "progress_file:={}",
             absolute(&state.join("episode_manager.json")).display()
         )),
+        p(format!(
+            "results_file:={}",
+            absolute(&state.join("episode_results.jsonl")).display()
+        )),
     ]
     .concat();
     if !depth {
@@ -510,6 +514,7 @@ fn train_hockey_over_dds(
         respawn: !args.no_respawn,
         journal: state.join("results.jsonl"),
         resume: resuming,
+        manager_results: state.join("episode_results.jsonl"),
     };
     let bar = progress(
         args.episodes,
@@ -591,8 +596,13 @@ fn train(args: &TrainArgs) -> Result<()> {
         original.out = dir.clone();
         original.resume = Some(dir.clone());
         println!("resuming: {}", command.join(" "));
-        return train(&original);
+        return train_run(&original);
     }
+    train_run(args)
+}
+
+/// Runs `hockey train` as its flags say (`--resume` already resolved to the saved flags).
+fn train_run(args: &TrainArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }

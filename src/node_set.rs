@@ -116,6 +116,8 @@ pub struct NodeSetPlan {
     pub journal: PathBuf,
     /// Continue from the journal (and the nodes' own state files) instead of starting afresh.
     pub resume: bool,
+    /// The episode manager's journal of the results it published (read on resume).
+    pub manager_results: PathBuf,
 }
 
 /// One line of the journal.
@@ -153,6 +155,19 @@ impl Received {
             }
             JournalEntry::Status(s) => self.updates.insert(s.iteration, s.clone()).is_none(),
         }
+    }
+
+    /// Adds the episode results of a manager's journal (JSON lines; a torn line is skipped).
+    fn load_results(&mut self, path: &Path) -> Result<()> {
+        let Ok(text) = std::fs::read_to_string(path) else {
+            return Ok(());
+        };
+        for line in text.lines() {
+            if let Ok(result) = serde_json::from_str::<EpisodeResult>(line) {
+                self.file(&JournalEntry::Episode(result));
+            }
+        }
+        Ok(())
     }
 
     /// Reads a journal written by an interrupted run (a torn last line is skipped).
@@ -270,6 +285,11 @@ async fn watch(
     } else {
         Received::default()
     };
+    if plan.resume {
+        // What the manager published while this launcher was down is in the manager's own
+        // journal of results.
+        received.load_results(&plan.manager_results)?;
+    }
     bar.set_position(received.valid.len() as u64);
     let mut journal = File::options()
         .create(true)

@@ -285,6 +285,8 @@ struct Session<L> {
     target_initial: Point,
     last_strike: Option<StrikeResult>,
     target_in_play: bool,
+    /// The last episode result published.
+    last_published: Option<EpisodeResult>,
 }
 
 /// Observations kept while waiting: at 30 Hz this is minutes of camera frames.
@@ -418,6 +420,7 @@ pub fn remote_pair<L: Link>(
         target_initial: Point::default(),
         last_strike: None,
         target_in_play: true,
+        last_published: None,
     }));
     (
         RemoteWorld {
@@ -458,6 +461,11 @@ impl<L: Link> RemoteWorld<L> {
             ..EpisodeResult::default()
         };
         s.link.send(Outbound::Episode(message))
+    }
+
+    /// The last valid episode result published (what a journal of the run keeps).
+    pub fn last_published(&self) -> Option<EpisodeResult> {
+        self.session.borrow().last_published.clone()
     }
 
     /// Runs `f` on the link (e.g. to read its statistics).
@@ -672,6 +680,7 @@ impl<L: Link> Policy for RemoteLearner<L> {
             valid: true,
             failure_reason: String::new(),
         };
+        s.last_published = Some(message.clone());
         s.link
             .send(Outbound::Episode(message))
             .map_err(|message| EpisodeError::Policy { step, message })?;

@@ -89,6 +89,10 @@ pub struct ManagerConfig {
     /// Empty: not kept.
     #[serde(default)]
     pub progress_file: String,
+    /// Where every valid episode result is appended (JSON lines) before the progress moves on,
+    /// so that a launcher that was down meanwhile can still have them. Empty: not kept.
+    #[serde(default)]
+    pub results_file: String,
 }
 
 /// The progress file's content: the progress and the run it belongs to.
@@ -127,6 +131,18 @@ fn load_progress(path: &Path, seed: u64) -> anyhow::Result<Progress> {
         );
     }
     Ok(file.progress)
+}
+
+/// Appends one result as a JSON line and flushes it.
+fn append_result(path: &Path, result: &EpisodeResult) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut file = std::fs::File::options()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    writeln!(file, "{}", serde_json::to_string(result)?)
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Replaces the progress file atomically (write a temporary file, then rename): a crash leaves
@@ -342,6 +358,8 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
     };
     let progress_file =
         (!config.progress_file.is_empty()).then(|| PathBuf::from(&config.progress_file));
+    let results_file =
+        (!config.results_file.is_empty()).then(|| PathBuf::from(&config.results_file));
     let mut progress = Progress::default();
     let mut interrupted = None;
     if let Some(path) = &progress_file {
@@ -385,6 +403,12 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
                 match outcome {
                     Outcome::Valid(_) => progress.valid += 1,
                     Outcome::Invalid(_) => progress.invalid += 1,
+                }
+                if let (Outcome::Valid(_), Some(path), Some(result)) =
+                    (outcome, &results_file, world.last_published())
+                    && let Err(e) = append_result(path, &result)
+                {
+                    log::error!("{worker_fqn}: {e:#}");
                 }
                 progress.next_episode += 1;
                 if let Some(path) = &progress_file
