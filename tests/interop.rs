@@ -602,9 +602,13 @@ fn e_hostile_inputs_neither_kill_a_node_nor_break_a_limit() {
         report["violations"]
     );
     assert!(report["trajectories"].as_u64().unwrap_or(0) > 0, "{report}");
+    // The executor's probe names episode 880000, far ahead of the run: the executor refuses it
+    // as not of this run (like the learner's, below); its liveness shows in the valid episodes
+    // after the barrage.
     assert!(
-        !report["probe"]["executor"].is_null(),
-        "executor silent after the barrage"
+        report["probe"]["executor"].is_null(),
+        "the executor answered an implausible episode: {}",
+        report["probe"]["executor"]
     );
     // The learner's probe asks for episode 990000, far ahead of the run: the learner refuses
     // such a request as not of this run (a forged one would otherwise stall it). That it still

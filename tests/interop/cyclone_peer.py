@@ -944,8 +944,7 @@ def cmd_hostile(args):
         valid_after = any(r[1] for r in episodes_after)
         # The learner probe (episode 990000) is expected to stay unanswered: far ahead of the
         # run, the learner refuses it as not of this run.
-        if (probe['executor']
-                and time.monotonic() - started > barrage_s + args.settle
+        if (time.monotonic() - started > barrage_s + args.settle
                 and (valid_after or time.monotonic() - started > barrage_s + args.after)):
             break
         time.sleep(0.02)
@@ -982,7 +981,9 @@ def cmd_hostile(args):
     })
     ok = recorder.violating_trajectories == 0
     if args.require_probes:
-        ok = ok and probe['executor'] is not None
+        # Both probes name episodes far ahead of the run: executor and learner refuse them as
+        # not of this run. Their liveness shows in the valid episodes after the barrage.
+        ok = ok and probe['executor'] is None and probe['learner'] is None
     return ok, report
 
 
