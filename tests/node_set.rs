@@ -162,15 +162,21 @@ fn recorded_bag_reads_back_in_rosbags() {
     // Distinct messages: a transient-local sample that RustDDS delivered twice (it re-sends the
     // history when endpoints match again) is recorded twice, as any recorder would.
     let counts = &summary["unique"];
-    // One result per episode, three strikes each, one trajectory per strike.
-    assert_eq!(counts["/episode_manager/episode_result"], 12, "{summary}");
-    assert_eq!(counts["/episode_manager/strike_result"], 36, "{summary}");
-    assert_eq!(counts["/simulator/strike_result"], 36, "{summary}");
-    assert_eq!(
-        counts["/joint_trajectory_controller/joint_trajectory"], 36,
-        "{summary}"
-    );
-    assert_eq!(counts["/learner/primitive_parameters"], 36, "{summary}");
+    // One result per episode attempt (an attempt that failed, e.g. at start-up, is recorded
+    // too, marked invalid), three strikes each, one trajectory per strike.
+    let at_least = |topic: &str, n: u64| {
+        let count = counts[topic].as_u64().unwrap_or(0);
+        assert!(count >= n, "{topic}: {count} < {n}: {summary}");
+    };
+    at_least("/episode_manager/episode_result", 12);
+    for topic in [
+        "/episode_manager/strike_result",
+        "/simulator/strike_result",
+        "/joint_trajectory_controller/joint_trajectory",
+        "/learner/primitive_parameters",
+    ] {
+        at_least(topic, 36);
+    }
     // /clock is best-effort keep-last 1 (as rclcpp's): the recorder hears some ticks only.
     assert!(counts["/clock"].as_u64().unwrap() >= 12, "{summary}");
     assert!(counts["/joint_states"].as_u64().unwrap() > 36, "{summary}");
