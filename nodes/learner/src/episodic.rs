@@ -7,7 +7,7 @@
 //! bit-identical (`nodes/episode_manager/tests/learner_node.rs` proves it).
 
 use crate::config::HirepsConfig;
-use crate::error::{LearnerError, Result, expect_finite, expect_len};
+use crate::error::{LearnerError, Result};
 use crate::hireps::{Decision, HealthReport, Hireps, InitialPolicy};
 use crate::sample::{EpisodeSample, ProblemShape};
 use serde::{Deserialize, Serialize};
@@ -69,15 +69,7 @@ impl Episodic {
     /// primitive's slice of that draw (same option; `state` is checked but not used, as the
     /// baseline decides open loop).
     pub fn decide(&mut self, step: usize, state: &[f64]) -> Result<Decision> {
-        if step >= self.shape.steps {
-            return Err(LearnerError::OutOfRange {
-                what: "decision step",
-                index: step,
-                len: self.shape.steps,
-            });
-        }
-        expect_len("state", self.shape.state_dim, state.len())?;
-        expect_finite("state", state)?;
+        self.shape.check_query(step, state)?;
         if step == 0 {
             self.drawn = Some(self.inner.decide(0, state)?);
         }

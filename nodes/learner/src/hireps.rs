@@ -246,21 +246,9 @@ impl Hireps {
         self.iteration
     }
 
-    fn check_query(&self, step: usize, state: &[f64]) -> Result<()> {
-        if step >= self.shape.steps {
-            return Err(LearnerError::OutOfRange {
-                what: "decision step",
-                index: step,
-                len: self.shape.steps,
-            });
-        }
-        expect_len("state", self.shape.state_dim, state.len())?;
-        expect_finite("state", state)
-    }
-
     /// Samples (o, omega) for decision step `step` (0-based) in `state`: exploration.
     pub fn decide(&mut self, step: usize, state: &[f64]) -> Result<Decision> {
-        self.check_query(step, state)?;
+        self.shape.check_query(step, state)?;
         let (option, omega) = self.policies[step].sample(state, &mut self.rng);
         Ok(Decision {
             option,
@@ -270,7 +258,7 @@ impl Hireps {
 
     /// The most likely option's mean parameters: the policy without exploration.
     pub fn greedy(&self, step: usize, state: &[f64]) -> Result<Decision> {
-        self.check_query(step, state)?;
+        self.shape.check_query(step, state)?;
         let (option, omega) = self.policies[step].greedy(state);
         Ok(Decision {
             option,

@@ -29,6 +29,21 @@ pub struct EpisodeSample {
     pub final_reward: f64,
 }
 
+impl ProblemShape {
+    /// Checks a decision query: the step exists, the state has `state_dim` finite values.
+    pub fn check_query(&self, step: usize, state: &[f64]) -> Result<()> {
+        if step >= self.steps {
+            return Err(crate::LearnerError::OutOfRange {
+                what: "decision step",
+                index: step,
+                len: self.steps,
+            });
+        }
+        crate::error::expect_len("state", self.state_dim, state.len())?;
+        crate::error::expect_finite("state", state)
+    }
+}
+
 impl EpisodeSample {
     /// Total return: the step rewards plus the final reward.
     pub fn total_reward(&self) -> f64 {
