@@ -217,6 +217,11 @@ impl Link for DdsLink {
     }
 
     fn receive(&mut self, timeout: Duration) -> Option<Inbound> {
+        if timeout.is_zero() {
+            // Through tokio's timer even a zero timeout waits for the wheel's next turn (about
+            // a millisecond, once per strike); the queue answers at once.
+            return self.inbox.try_recv().ok();
+        }
         self.handle
             .block_on(tokio::time::timeout(timeout, self.inbox.recv()))
             .ok()

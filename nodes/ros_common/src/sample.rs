@@ -21,10 +21,13 @@ where
     M: DeserializeOwned + 'static,
     S: Stream<Item = ReadResult<(M, MessageInfo)>> + Unpin,
 {
-    let mut poll = tokio::time::interval(FALLBACK_POLL);
-    poll.tick().await;
+    // Not `interval`, whose first tick is due at once: the timer wheel serves it on its next
+    // turn (about a millisecond), which delayed every sample that was already there.
+    let mut poll =
+        tokio::time::interval_at(tokio::time::Instant::now() + FALLBACK_POLL, FALLBACK_POLL);
     loop {
         tokio::select! {
+            biased;
             sample = stream.next() => return sample,
             _ = poll.tick() => {
                 if let Ok(Some(sample)) = subscription.take() {
