@@ -27,7 +27,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
 use thiserror::Error;
 
-use crate::checkpoint::{self, CheckpointError};
+use crate::checkpoint::{self, CheckpointError, Survives};
 use crate::{
     Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy,
     LearnerError, ProblemShape,
@@ -517,7 +517,10 @@ impl LearnerNode {
             duration: self.config.primitive_duration_s,
         };
         self.state.answers.insert(request.step, answer.clone());
-        self.save()?;
+        // Not fsynced: after a power loss the last synced checkpoint holds the random state
+        // before this answer, and the manager repeats the episode from its first step, so the
+        // same answer is drawn again. A killed process loses nothing either way.
+        self.save(Survives::ProcessKill)?;
         Ok(Answer::Decided(answer))
     }
 
@@ -591,7 +594,7 @@ impl LearnerNode {
         if report.is_some() {
             self.state.updates += 1;
         }
-        self.save()?;
+        self.save(Survives::PowerLoss)?;
         Ok(report.map(|health| Update {
             status: self.status(&health, stamp),
             health,
@@ -624,7 +627,7 @@ impl LearnerNode {
         }
     }
 
-    fn save(&self) -> Result<(), NodeError> {
+    fn save(&self, survives: Survives) -> Result<(), NodeError> {
         if let Some(path) = self.config.checkpoint_path() {
             checkpoint::save_document(
                 &path,
@@ -634,6 +637,7 @@ impl LearnerNode {
                     config: &self.config,
                     state: &self.state,
                 },
+                survives,
             )?;
         }
         Ok(())
