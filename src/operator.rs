@@ -5,15 +5,20 @@
 //! and answers once the operator presses Enter. The state then comes from the puck tracker.
 
 use std::io::BufRead;
+use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 use hockey_msgs::geometry_msgs::Point;
-use hockey_msgs::srv::{ResetPuck, ResetPuckResponse};
+use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
 use ros_common::service::create_server;
 use ros_common::{RosArgs, RosNode, qos};
 use tokio::sync::mpsc;
 
 use crate::hockey::HockeyTask;
+
+/// How long after an answer a repeat of its request is answered alike: longer than the
+/// manager's retry period, shorter than a restart of the manager.
+const REPEAT_WINDOW: Duration = Duration::from_secs(1);
 
 /// Serves resets until Ctrl-C, SIGTERM or the end of stdin.
 pub async fn run(ros_args: RosArgs, own_args: Vec<String>) -> Result<()> {
@@ -37,7 +42,21 @@ pub async fn run(ros_args: RosArgs, own_args: Vec<String>) -> Result<()> {
             server.name()
         );
         Ok(tokio::spawn(async move {
+            // The manager repeats a request it has no answer to yet (every 0.5 s while the
+            // puck is being placed): those queued behind the answer are answered alike without
+            // asking again. Later (a restarted manager re-running the episode) the puck may
+            // have moved, so the person is asked.
+            let mut last: Option<(ResetPuckRequest, ResetPuckResponse, Instant)> = None;
             while let Ok((id, request)) = server.receive().await {
+                let repeat = last
+                    .as_ref()
+                    .filter(|(r, _, answered)| *r == request && answered.elapsed() < REPEAT_WINDOW);
+                if let Some((_, response, _)) = repeat {
+                    if let Err(e) = server.respond(id, response.clone()).await {
+                        eprintln!("{fqn}: {e}");
+                    }
+                    continue;
+                }
                 let [x, y] = if request.sample {
                     task.world().target_start_from_seed(request.seed)
                 } else {
@@ -60,9 +79,10 @@ pub async fn run(ros_args: RosArgs, own_args: Vec<String>) -> Result<()> {
                     position: Point { x, y, z: 0.0 },
                     stamp: clock.now(),
                 };
-                if let Err(e) = server.respond(id, response).await {
+                if let Err(e) = server.respond(id, response.clone()).await {
                     eprintln!("{fqn}: {e}");
                 }
+                last = Some((request, response, Instant::now()));
             }
         }))
     })

@@ -246,13 +246,21 @@ fn the_operator_answers_a_reset_after_enter() {
             ..ResetPuckRequest::default()
         };
         let mut stdin = operator.stdin.take().unwrap();
-        // The operator presses Enter while the request waits (the first one may be lost).
-        let pressing = std::thread::spawn(move || {
-            for _ in 0..40 {
-                std::thread::sleep(Duration::from_millis(250));
-                if writeln!(stdin).is_err() {
-                    break;
+        // The operator presses Enter while the request waits (the first one may be lost),
+        // until it is answered.
+        let answered = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let pressing = std::thread::spawn({
+            let answered = answered.clone();
+            move || {
+                for _ in 0..40 {
+                    std::thread::sleep(Duration::from_millis(250));
+                    if answered.load(std::sync::atomic::Ordering::SeqCst)
+                        || writeln!(stdin).is_err()
+                    {
+                        break;
+                    }
                 }
+                stdin
             }
         });
         let mut answer = None;
@@ -262,10 +270,15 @@ fn the_operator_answers_a_reset_after_enter() {
                 break;
             }
         }
+        answered.store(true, std::sync::atomic::Ordering::SeqCst);
+        // The manager's retry of a request answered meanwhile: answered alike, nobody asked.
+        let repeat = client.call(request, Duration::from_millis(500)).await;
         drop(client);
         node.shutdown().await;
-        let _ = pressing.join();
-        answer.expect("a reset response")
+        let _stdin = pressing.join();
+        let answer = answer.expect("a reset response");
+        assert_eq!(repeat.expect("a repeat answered without Enter"), answer);
+        answer
     });
     let _ = operator.kill();
     let _ = operator.wait();

@@ -183,6 +183,11 @@ fn forward<M: RosMessage + Send + Sync + 'static>(
     })
 }
 
+/// The first wait for a reset answer before the request is sent again; it doubles from there.
+const RESET_RETRY_FIRST: Duration = Duration::from_millis(20);
+/// The longest wait for a reset answer before the request is sent again.
+const RESET_RETRY_MAX: Duration = Duration::from_millis(500);
+
 /// The [`Link`] over DDS. Lives on a blocking thread; reaches the runtime through `handle`.
 struct DdsLink {
     handle: Handle,
@@ -228,8 +233,10 @@ impl Link for DdsLink {
             .flatten()
     }
 
-    /// Retries within `timeout`: the first request after matching can be lost (ros2-notes),
-    /// and a repeated reset with the same seed puts the puck at the same place.
+    /// Retries within `timeout`, soon at first (an answer takes about a millisecond) and then
+    /// every [`RESET_RETRY_MAX`]: the first request after matching can be lost (ros2-notes),
+    /// a repeated reset with the same seed puts the puck at the same place, and the operator
+    /// answers a repeat without asking again.
     fn reset_puck(
         &mut self,
         request: ResetPuckRequest,
@@ -237,7 +244,7 @@ impl Link for DdsLink {
     ) -> Result<ResetPuckResponse, String> {
         let timeout = self.startup.map_or(timeout, |startup| startup.max(timeout));
         let deadline = std::time::Instant::now() + timeout;
-        let attempt = Duration::from_millis(500).min(timeout);
+        let mut attempt = RESET_RETRY_FIRST.min(timeout);
         loop {
             match self.handle.block_on(self.reset.call(request, attempt)) {
                 Ok(response) => {
@@ -249,6 +256,7 @@ impl Link for DdsLink {
                 }
                 Err(e) => log::debug!("reset: {e}; retrying"),
             }
+            attempt = (attempt * 2).min(RESET_RETRY_MAX).min(timeout);
         }
     }
 
