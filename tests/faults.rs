@@ -74,23 +74,25 @@ fn node_pid(parent: u32, name: &str) -> Option<i32> {
     None
 }
 
-/// Kills `names` in turn, one every `every`, while `child` runs, after its first episodes.
-fn kill_in_turn(child: &mut Child, out: &Path, names: &[&str], every: Duration) -> Vec<String> {
+/// Kills `names` in turn while `child` runs: the first once 10 results are journalled, each
+/// next one once `every` more have arrived (by progress, not time: the run goes on only once the
+/// respawned node is back, and the speed differs from machine to machine).
+fn kill_in_turn(child: &mut Child, out: &Path, names: &[&str], every: usize) -> Vec<String> {
     let journal = out.join("state/results.jsonl");
-    let started = Instant::now();
-    // Wait for the run to be under way (some results journalled).
-    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count()) < 10 {
-        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
-        assert!(
-            started.elapsed() < Duration::from_secs(60),
-            "the run did not start"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let results = || std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count());
     let mut killed = Vec::new();
+    let mut due = 10;
     for name in names {
-        if child.try_wait().unwrap().is_some() {
-            break;
+        let started = Instant::now();
+        while results() < due {
+            if child.try_wait().unwrap().is_some() {
+                return killed;
+            }
+            assert!(
+                started.elapsed() < Duration::from_secs(60),
+                "no progress for 60 s after killing {killed:?}"
+            );
+            std::thread::sleep(Duration::from_millis(10));
         }
         if let Some(pid) = node_pid(child.id(), name) {
             let _ = nix::sys::signal::kill(
@@ -99,7 +101,7 @@ fn kill_in_turn(child: &mut Child, out: &Path, names: &[&str], every: Duration) 
             );
             killed.push(name.to_string());
         }
-        std::thread::sleep(every);
+        due = results() + every;
     }
     killed
 }
@@ -127,7 +129,7 @@ fn killing_the_learner_changes_nothing() {
     let out = tempdir("learner");
     let mut child = train(81, &out, &[]);
     let names = ["learner", "learner", "learner"];
-    let killed = kill_in_turn(&mut child, &out, &names, Duration::from_millis(1500));
+    let killed = kill_in_turn(&mut child, &out, &names, 20);
     finish(child);
     assert!(
         killed.len() >= 2,
@@ -163,7 +165,7 @@ fn killing_every_node_in_turn_loses_and_duplicates_no_episode() {
         "puck_tracker",
         "episode_manager",
     ];
-    let killed = kill_in_turn(&mut child, &out, &names, Duration::from_millis(2000));
+    let killed = kill_in_turn(&mut child, &out, &names, 15);
     finish(child);
     assert_eq!(
         killed.len(),
