@@ -2,7 +2,8 @@
 # The benchmarks of the node set over DDS (issue 5), in release, inside a loopback-only network
 # namespace (the project's network rule):
 #   1. a `hockey train` of EPISODES (default 1500) episodes over DDS against the same run in
-#      process on this machine: wall times and their ratio;
+#      process on this machine: wall times and their ratio, with the simulator's default streams
+#      and with params/sparse_streams.yaml;
 #   2. latency from publishing PrimitiveParameters to receiving the JointTrajectory on the arm
 #      topic (median, p99) over 2000 messages.
 # The library benchmarks (HiREPS update, DMP, strike, tracker, camera) are `cargo bench -p ...`.
@@ -22,7 +23,10 @@ exec unshare --net sh -c '
   seconds() { python3 -c "import sys,time; t=time.monotonic(); import subprocess; subprocess.run(sys.argv[1:], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL); print(f\"{time.monotonic()-t:.2f}\")" "$@"; }
   local_s=$(seconds target/release/hockey train --in-process --episodes "$episodes" --out "$out/in-process")
   dds_s=$(seconds target/release/hockey train --episodes "$episodes" --out "$out/dds")
-  cmp -s "$out/in-process/episodes.csv" "$out/dds/episodes.csv" && same=identical || same=DIFFERENT
-  python3 -c "import sys; l,d=float(sys.argv[1]),float(sys.argv[2]); print(f\"hockey train, {sys.argv[3]} episodes: in process {l:.2f} s, over DDS {d:.2f} s, ratio {d/l:.2f} (target <= 1.25); episodes.csv {sys.argv[4]}\")" "$local_s" "$dds_s" "$episodes" "$same"
+  sparse_s=$(seconds target/release/hockey train --episodes "$episodes" --node-params params/sparse_streams.yaml --out "$out/dds-sparse")
+  for run in dds dds-sparse; do
+    cmp -s "$out/in-process/episodes.csv" "$out/$run/episodes.csv" || { echo "$run: episodes.csv DIFFERS from the in-process run"; exit 1; }
+  done
+  python3 -c "import sys; l,d,s=map(float,sys.argv[1:4]); print(f\"hockey train, {sys.argv[4]} episodes: in process {l:.2f} s; over DDS {d:.2f} s, ratio {d/l:.2f}; with params/sparse_streams.yaml {s:.2f} s, ratio {s/l:.2f} (target <= 1.25); episodes.csv identical\")" "$local_s" "$dds_s" "$sparse_s" "$episodes"
   HOCKEY_LATENCY_ROUNDS=2000 cargo test --release --offline -q -p dmp_executor --test dds_node -- --include-ignored --nocapture 2>&1 | grep "PrimitiveParameters -> JointTrajectory"
 ' sh "$episodes" "$out"

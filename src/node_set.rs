@@ -83,23 +83,24 @@ fn log_tail(path: &Path) -> String {
     lines[lines.len().saturating_sub(8)..].join("\n")
 }
 
-/// Asks a child to stop (SIGTERM, so that it leaves the ROS graph), then kills it after
-/// `grace`.
-fn stop(child: &mut Child, grace: Duration) {
-    if matches!(child.try_wait(), Ok(Some(_))) {
-        return;
+/// Asks the children to stop (SIGTERM to all at once, so that they leave the ROS graph
+/// together), then kills those still running after `grace`.
+fn stop_all<'a>(children: impl Iterator<Item = &'a mut Child>, grace: Duration) {
+    let mut running: Vec<&mut Child> = children.collect();
+    running.retain_mut(|child| !matches!(child.try_wait(), Ok(Some(_))));
+    for child in &running {
+        let pid = nix::unistd::Pid::from_raw(child.id() as i32);
+        let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM);
     }
-    let pid = nix::unistd::Pid::from_raw(child.id() as i32);
-    let _ = nix::sys::signal::kill(pid, nix::sys::signal::Signal::SIGTERM);
     let deadline = Instant::now() + grace;
-    while Instant::now() < deadline {
-        if matches!(child.try_wait(), Ok(Some(_))) {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(20));
+    while !running.is_empty() && Instant::now() < deadline {
+        running.retain_mut(|child| !matches!(child.try_wait(), Ok(Some(_))));
+        std::thread::sleep(Duration::from_millis(5));
     }
-    let _ = child.kill();
-    let _ = child.wait();
+    for child in running {
+        let _ = child.kill();
+        let _ = child.wait();
+    }
 }
 
 /// What the node set is asked to do: each node's ROS arguments.
@@ -249,9 +250,10 @@ async fn run_async(
         processes.push(NodeProcess::spawn(name, args, &plan.log_dir)?);
     }
     let outcome = watch(plan, bar, &mut processes, &results, &statuses).await;
-    for process in processes.iter_mut().rev() {
-        stop(&mut process.child, Duration::from_secs(3));
-    }
+    stop_all(
+        processes.iter_mut().map(|p| &mut p.child),
+        Duration::from_secs(3),
+    );
     if let Some(recorder) = recorder {
         recorder.finish().await.context("finishing the bag")?;
     }
@@ -359,9 +361,16 @@ async fn watch(
             }
         }
     }
-    // The learner's status of the last update may trail the last result by a moment.
+    // The learner's status of an update after the last episode trails its result by the
+    // update's time; whether there is one, the launcher does not know, so it waits a while.
     let deadline = Instant::now() + Duration::from_millis(500);
-    while Instant::now() < deadline {
+    let last_seen = |received: &Received| {
+        received
+            .updates
+            .values()
+            .any(|s| s.episodes_seen >= plan.episodes)
+    };
+    while !last_seen(&received) && Instant::now() < deadline {
         match tokio::time::timeout(Duration::from_millis(100), status_stream.next()).await {
             Ok(Some(Ok((status, _)))) => {
                 keep(&mut received, JournalEntry::Status(status))?;

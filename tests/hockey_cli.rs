@@ -230,8 +230,14 @@ fn every_params_file_parses() {
         for section in sections {
             match section.as_str() {
                 "/simulator" => {
-                    simulator::SimulatorConfig::from_ros_yaml(&text).unwrap();
-                    node_config::<simulator::node::NodeConfig>(&file, "/simulator", None);
+                    if name == "simulator.yaml" {
+                        simulator::SimulatorConfig::from_ros_yaml(&text).unwrap();
+                    }
+                    node_config::<simulator::node::NodeConfig>(
+                        &file,
+                        "/simulator",
+                        Some(simulator::assets::SIMULATOR_PARAMS),
+                    );
                 }
                 "/dmp_executor" => {
                     node_config::<dmp_executor::node::ExecutorParams>(
