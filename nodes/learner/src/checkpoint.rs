@@ -91,25 +91,14 @@ pub(crate) fn corrupt(path: &Path, message: impl ToString) -> CheckpointError {
     }
 }
 
-/// What a written checkpoint survives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Survives {
-    /// The process being killed: written and renamed, the OS flushes it later (no fsync).
-    ProcessKill,
-    /// Also a power loss: the file and its directory are fsynced (about 1 ms here).
-    PowerLoss,
-}
-
 /// Writes `{"format": format, "version": version, ...body}` to `path` atomically (temporary
-/// file, rename; with [`Survives::PowerLoss`] fsync of the file before and of the directory
-/// after). Every checkpoint of the crate goes through here, so all of them survive a crash in
-/// the same way.
+/// file, fsync, rename, fsync of the directory). Every checkpoint of the crate goes through here,
+/// so all of them survive a crash in the same way.
 pub(crate) fn save_document<T: Serialize>(
     path: &Path,
     format: &'static str,
     version: u32,
     body: &T,
-    survives: Survives,
 ) -> Result<(), CheckpointError> {
     let text = serde_json::to_vec(&Written {
         format,
@@ -120,10 +109,6 @@ pub(crate) fn save_document<T: Serialize>(
     let temporary = path.with_extension("tmp");
     let mut file = std::fs::File::create(&temporary).map_err(io(&temporary))?;
     file.write_all(&text).map_err(io(&temporary))?;
-    if survives == Survives::ProcessKill {
-        drop(file);
-        return std::fs::rename(&temporary, path).map_err(io(path));
-    }
     file.sync_all().map_err(io(&temporary))?;
     drop(file);
     std::fs::rename(&temporary, path).map_err(io(path))?;
@@ -162,7 +147,6 @@ impl Hireps {
             CHECKPOINT_FORMAT,
             CHECKPOINT_VERSION,
             &LearnerBody { learner: self },
-            Survives::PowerLoss,
         )
     }
 

@@ -13,8 +13,11 @@
 //!   per decision;
 //! - a result is recorded at most once per episode index (replays after a restart are
 //!   ignored), failed (`valid: false`) and malformed ones never;
-//! - with `checkpoint_dir` the learner, the recorded indices and the answers of the current
-//!   episode are written after every change, so a restarted node continues the same stream.
+//! - with `checkpoint_dir` the learner and the recorded indices are written after every recorded
+//!   result (`learner.json`, fsynced), and every answered request since is appended to
+//!   `decisions.jsonl`; a restarted node reads the checkpoint and answers the journalled
+//!   requests again (drawing what it drew before), so it continues the same stream. Appending
+//!   a line instead of rewriting the checkpoint keeps a decision at microseconds.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -27,7 +30,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
 use thiserror::Error;
 
-use crate::checkpoint::{self, CheckpointError, Survives};
+use crate::checkpoint::{self, CheckpointError};
 use crate::{
     Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy,
     LearnerError, ProblemShape,
@@ -39,6 +42,8 @@ pub const DEFAULT_PARAMS: &str = include_str!("../../../params/learner.yaml");
 pub const DEFAULT_PARAMS_LABEL: &str = "embedded params/learner.yaml";
 /// The checkpoint's file name inside `checkpoint_dir`.
 pub const CHECKPOINT_FILE: &str = "learner.json";
+/// The journal of the requests answered since the checkpoint, inside `checkpoint_dir`.
+pub const DECISION_JOURNAL_FILE: &str = "decisions.jsonl";
 /// The format name of a node checkpoint.
 pub const NODE_CHECKPOINT_FORMAT: &str = "hockey-hireps/learner-node-checkpoint";
 /// The version this code writes and reads.
@@ -136,6 +141,12 @@ impl NodeConfig {
     pub fn checkpoint_path(&self) -> Option<PathBuf> {
         (!self.checkpoint_dir.is_empty())
             .then(|| Path::new(&self.checkpoint_dir).join(CHECKPOINT_FILE))
+    }
+
+    /// The decision journal, if checkpoints are on.
+    pub fn decision_journal_path(&self) -> Option<PathBuf> {
+        (!self.checkpoint_dir.is_empty())
+            .then(|| Path::new(&self.checkpoint_dir).join(DECISION_JOURNAL_FILE))
     }
 }
 
@@ -317,6 +328,14 @@ struct State {
     answers: BTreeMap<u32, PrimitiveParameters>,
 }
 
+/// One line of the decision journal: an answered request and the stamp its answer got.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct JournalledDecision {
+    request: DecisionRequest,
+    stamp: Time,
+}
+
 /// A node checkpoint: the parameters it was written with and the state.
 #[derive(Serialize, Deserialize)]
 struct Body<C, S> {
@@ -381,15 +400,17 @@ impl LearnerNode {
             })?;
             if exists {
                 let state = load(path, &config, &fresh)?;
-                return Ok(Self {
+                let mut node = Self {
                     config,
                     state,
                     waiting: None,
                     resumed: true,
-                });
+                };
+                node.replay_decisions()?;
+                return Ok(node);
             }
         }
-        Ok(Self {
+        let node = Self {
             config,
             state: State {
                 policy: fresh,
@@ -400,7 +421,10 @@ impl LearnerNode {
             },
             waiting: None,
             resumed: false,
-        })
+        };
+        // A journal without its checkpoint belongs to another run.
+        node.save()?;
+        Ok(node)
     }
 
     /// The parameters.
@@ -429,6 +453,14 @@ impl LearnerNode {
         request: &DecisionRequest,
         stamp: Time,
     ) -> Result<Answer, NodeError> {
+        let answer = self.answer(request, stamp)?;
+        if matches!(answer, Answer::Decided(_)) {
+            self.journal_decision(request, stamp)?;
+        }
+        Ok(answer)
+    }
+
+    fn answer(&mut self, request: &DecisionRequest, stamp: Time) -> Result<Answer, NodeError> {
         const WHAT: &str = "decision request";
         let episode = request.episode;
         request.validate().map_err(|source| NodeError::Malformed {
@@ -517,10 +549,6 @@ impl LearnerNode {
             duration: self.config.primitive_duration_s,
         };
         self.state.answers.insert(request.step, answer.clone());
-        // Not fsynced: after a power loss the last synced checkpoint holds the random state
-        // before this answer, and the manager repeats the episode from its first step, so the
-        // same answer is drawn again. A killed process loses nothing either way.
-        self.save(Survives::ProcessKill)?;
         Ok(Answer::Decided(answer))
     }
 
@@ -594,7 +622,7 @@ impl LearnerNode {
         if report.is_some() {
             self.state.updates += 1;
         }
-        self.save(Survives::PowerLoss)?;
+        self.save()?;
         Ok(report.map(|health| Update {
             status: self.status(&health, stamp),
             health,
@@ -627,8 +655,13 @@ impl LearnerNode {
         }
     }
 
-    fn save(&self, survives: Survives) -> Result<(), NodeError> {
-        if let Some(path) = self.config.checkpoint_path() {
+    /// Writes the checkpoint (atomically, fsynced), then empties the decision journal: what
+    /// it held is in the checkpoint now.
+    fn save(&self) -> Result<(), NodeError> {
+        if let (Some(path), Some(journal)) = (
+            self.config.checkpoint_path(),
+            self.config.decision_journal_path(),
+        ) {
             checkpoint::save_document(
                 &path,
                 NODE_CHECKPOINT_FORMAT,
@@ -637,8 +670,70 @@ impl LearnerNode {
                     config: &self.config,
                     state: &self.state,
                 },
-                survives,
             )?;
+            std::fs::File::create(&journal).map_err(|source| CheckpointError::Io {
+                path: journal,
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Appends an answered request to the decision journal, before the answer is published. Not
+    /// fsynced: a killed process loses nothing (the page cache keeps it); after a power loss the
+    /// manager resumes with a new episode and the lost lines' draws are drawn for it instead.
+    fn journal_decision(&self, request: &DecisionRequest, stamp: Time) -> Result<(), NodeError> {
+        use std::io::Write;
+        let Some(path) = self.config.decision_journal_path() else {
+            return Ok(());
+        };
+        let mut line = serde_json::to_vec(&JournalledDecision {
+            request: request.clone(),
+            stamp,
+        })
+        .map_err(|e| checkpoint::corrupt(&path, format!("cannot serialise: {e}")))?;
+        line.push(b'\n');
+        std::fs::File::options()
+            .append(true)
+            .create(true)
+            .open(&path)
+            .and_then(|mut file| file.write_all(&line))
+            .map_err(|source| CheckpointError::Io { path, source }.into())
+    }
+
+    /// Answers the journalled requests again, in order, as they were answered: the same draws,
+    /// the same answers. A torn last line (the node was killed while writing it) was never
+    /// published and is dropped; any other unreadable line is an error.
+    fn replay_decisions(&mut self) -> Result<(), NodeError> {
+        let Some(path) = self.config.decision_journal_path() else {
+            return Ok(());
+        };
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+            Err(source) => return Err(CheckpointError::Io { path, source }.into()),
+        };
+        let lines: Vec<&str> = text.split_inclusive('\n').collect();
+        for (i, line) in lines.iter().enumerate() {
+            let at =
+                |message: String| checkpoint::corrupt(&path, format!("line {}: {message}", i + 1));
+            if !line.ends_with('\n') {
+                // Only the last piece can lack its newline: the line being written at the kill.
+                break;
+            }
+            let decision: JournalledDecision =
+                serde_json::from_str(line).map_err(|e| at(e.to_string()))?;
+            match self.answer(&decision.request, decision.stamp) {
+                Ok(Answer::Decided(_) | Answer::Repeated(_)) | Err(NodeError::Stale { .. }) => {}
+                Ok(Answer::Waiting { recorded, needed }) => {
+                    return Err(at(format!(
+                        "a request that needs {needed} recorded episodes, the checkpoint has \
+                         {recorded}"
+                    ))
+                    .into());
+                }
+                Err(e) => return Err(at(e.to_string()).into()),
+            }
         }
         Ok(())
     }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, PrimitiveParameters};
-use learner::node::{Algorithm, Answer, LearnerNode, NodeConfig, NodeError};
+use learner::node::{Algorithm, Answer, DECISION_JOURNAL_FILE, LearnerNode, NodeConfig, NodeError};
 use learner::{CheckpointError, HirepsConfig};
 
 const STEPS: usize = 2;
@@ -401,4 +401,103 @@ fn a_bad_checkpoint_is_refused_with_a_clear_error() {
     let node = LearnerNode::new(config).unwrap();
     assert_eq!(node.episodes_recorded(), 2);
     let _ = std::fs::remove_dir_all(&path);
+}
+
+/// A node with a checkpoint after one episode and two answers of the next in its decision
+/// journal: its config, the two requests, their answers and the journal's text.
+fn journalled(
+    name: &str,
+) -> (
+    NodeConfig,
+    [DecisionRequest; 2],
+    [PrimitiveParameters; 2],
+    String,
+) {
+    let path = dir(name);
+    let config = config(Algorithm::TimeIndexed, path.to_str().unwrap());
+    let mut node = LearnerNode::new(config.clone()).unwrap();
+    play(&mut node, 0..1);
+    let mut episode = Episode::new(1);
+    let first = episode.request(node.episodes_recorded());
+    let a0 = decided(node.on_decision_request(&first, stamp(1)));
+    episode.take(a0.clone());
+    let second = episode.request(node.episodes_recorded());
+    let a1 = decided(node.on_decision_request(&second, stamp(1)));
+    let text = std::fs::read_to_string(path.join(DECISION_JOURNAL_FILE)).unwrap();
+    assert_eq!(
+        text.lines().count(),
+        2,
+        "one line per answer since the checkpoint"
+    );
+    (config, [first, second], [a0, a1], text)
+}
+
+/// The decision journal: a torn last line (the node killed while writing it; its answer was
+/// never published) is dropped and the request drawn again alike; an unreadable line before the
+/// last is refused, naming the file and the line.
+#[test]
+fn a_torn_journal_line_is_dropped_and_a_corrupt_one_refused() {
+    let (config, [first, second], [a0, a1], text) = journalled("journal");
+    let journal = PathBuf::from(&config.checkpoint_dir).join(DECISION_JOURNAL_FILE);
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::write(
+        &journal,
+        format!("{}\n{}", lines[0], &lines[1][..lines[1].len() / 2]),
+    )
+    .unwrap();
+    let mut node = LearnerNode::new(config.clone()).unwrap();
+    assert_eq!(
+        node.on_decision_request(&first, stamp(5)).unwrap(),
+        Answer::Repeated(a0)
+    );
+    assert_eq!(decided(node.on_decision_request(&second, stamp(1))), a1);
+    drop(node);
+
+    std::fs::write(&journal, format!("{{\"request\": 3}}\n{}\n", lines[1])).unwrap();
+    let e = LearnerNode::new(config.clone()).unwrap_err();
+    assert!(
+        matches!(e, NodeError::Checkpoint(CheckpointError::Corrupt { .. })),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains(DECISION_JOURNAL_FILE) && e.to_string().contains("line 1"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&config.checkpoint_dir);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 128,
+        failure_persistence: None,
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+
+    /// Random edits of the journal: the node resumes and answers, or refuses with an error;
+    /// it never panics.
+    #[test]
+    fn an_edited_journal_resumes_or_is_refused(
+        edits in proptest::collection::vec((proptest::prelude::any::<proptest::sample::Index>(),
+            proptest::sample::select(b"0123456789-.e,[]{}\"x \n".to_vec())), 1..6),
+    ) {
+        use std::sync::OnceLock;
+        static SAVED: OnceLock<(NodeConfig, DecisionRequest, String)> = OnceLock::new();
+        let (config, request, text) = SAVED.get_or_init(|| {
+            let (config, [_, second], _, text) = journalled("journal-fuzz");
+            (config, second, text)
+        });
+        let mut bytes = text.clone().into_bytes();
+        for (at, byte) in edits {
+            let i = at.index(bytes.len());
+            bytes[i] = byte;
+        }
+        let journal = PathBuf::from(&config.checkpoint_dir).join(DECISION_JOURNAL_FILE);
+        std::fs::write(&journal, &bytes).unwrap();
+        let outcome = std::panic::catch_unwind(|| {
+            if let Ok(mut node) = LearnerNode::new(config.clone()) {
+                let _ = node.on_decision_request(request, stamp(1));
+            }
+        });
+        proptest::prop_assert!(outcome.is_ok(), "an edited journal made the node panic");
+    }
 }
