@@ -158,17 +158,11 @@ impl Received {
         }
     }
 
-    /// Adds the episode results of a manager's journal (JSON lines; a torn line is skipped).
-    fn load_results(&mut self, path: &Path) -> Result<()> {
-        let Ok(text) = std::fs::read_to_string(path) else {
-            return Ok(());
-        };
-        for line in text.lines() {
-            if let Ok(result) = serde_json::from_str::<EpisodeResult>(line) {
-                self.file(&JournalEntry::Episode(result));
-            }
+    /// Adds the episode results of a manager's journal.
+    fn load_results(&mut self, path: &Path) {
+        for result in manager_journal(path) {
+            self.file(&JournalEntry::Episode(result));
         }
-        Ok(())
     }
 
     /// Reads a journal written by an interrupted run (a torn last line is skipped).
@@ -183,6 +177,18 @@ impl Received {
         }
         Ok(received)
     }
+}
+
+/// The episode results in a manager's journal (JSON lines; a torn line is skipped; none if the
+/// file is not there).
+fn manager_journal(path: &Path) -> Vec<EpisodeResult> {
+    std::fs::read_to_string(path)
+        .map(|text| {
+            text.lines()
+                .filter_map(|line| serde_json::from_str(line).ok())
+                .collect()
+        })
+        .unwrap_or_default()
 }
 
 /// What came back over DDS.
@@ -290,7 +296,7 @@ async fn watch(
     if plan.resume {
         // What the manager published while this launcher was down is in the manager's own
         // journal of results.
-        received.load_results(&plan.manager_results)?;
+        received.load_results(&plan.manager_results);
     }
     bar.set_position(received.valid.len() as u64);
     let mut journal = File::options()
@@ -337,9 +343,11 @@ async fn watch(
                 None => bail!("the learner status stream ended"),
             },
             _ = check.tick() => {
+                let mut manager_done = false;
                 for process in processes.iter_mut() {
                     let Ok(Some(status)) = process.child.try_wait() else { continue };
                     if process.name == "episode_manager" && status.success() {
+                        manager_done = true;
                         continue;
                     }
                     if !plan.respawn {
@@ -353,6 +361,25 @@ async fn watch(
                     process.restarts += 1;
                     bar.println(format!("node {} exited ({status}); restarting it", process.name));
                     process.child = start(process.name, &process.args, &process.log_path)?;
+                }
+                if manager_done {
+                    // It published every result; one that was lost on the way (the manager
+                    // left before a repair) is in its journal.
+                    for result in manager_journal(&plan.manager_results) {
+                        let valid = result.valid;
+                        if keep(&mut received, JournalEntry::Episode(result))? && valid {
+                            bar.inc(1);
+                        }
+                    }
+                    if (received.valid.len() as u64) < plan.episodes {
+                        bail!(
+                            "the episode manager finished, but only {} of {} valid episode \
+                             results are known; node logs are in {}",
+                            received.valid.len(),
+                            plan.episodes,
+                            plan.log_dir.display()
+                        );
+                    }
                 }
                 if last_progress.elapsed() > SILENCE {
                     bail!("no episode result for {} s; node logs are in {}",

@@ -59,6 +59,12 @@ fn read_or(path: &str, embedded: &'static str, what: &str) -> anyhow::Result<Str
 /// and spawns the task that runs the executor on the current tokio runtime. Abort the returned
 /// task (it owns the publishers and subscriptions) before shutting `node` down.
 pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
+    // Commands written before this moment (by the DDS source clock), before the subscription
+    // existed, are stale; see below. Taken later, it refused a live first command sent while the
+    // node was being set up.
+    let started_ns = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
     let params: ExecutorParams = node.config()?;
     let urdf = read_or(
         &params.robot_description_file,
@@ -92,10 +98,6 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
     let arm = node.create_publisher::<JointTrajectory>(TRAJECTORY_TOPIC, &qos::reliable(10))?;
     let status = node.create_publisher::<ExecutorStatus>(STATUS_TOPIC, &qos::results())?;
     let clock = node.clock();
-    // Commands written before this moment (by the DDS source clock) are stale; see below.
-    let started_ns = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
     Ok(tokio::spawn(async move {
         let parameter_stream = parameters.async_stream();
         let joint_state_stream = joint_states.async_stream();

@@ -183,6 +183,24 @@ fn forward<M: RosMessage + Send + Sync + 'static>(
     })
 }
 
+/// Waits until the executor is up (its status writer is discovered; it subscribes to its
+/// commands before it creates that writer), at most `timeout`: it ignores commands written
+/// before it subscribed (replays after a restart of it), so a first decision sent sooner would
+/// be lost. Without an executor publishing a status it warns and goes on.
+async fn wait_for_executor(node: &RosNode, timeout: Duration) -> anyhow::Result<()> {
+    let fqn = node.fully_qualified_name();
+    let topic = node.names().resolve_topic(EXECUTOR_STATUS_TOPIC)?;
+    let deadline = tokio::time::Instant::now() + timeout;
+    while node.ros_node().publisher_count(&topic) == 0 {
+        if tokio::time::Instant::now() >= deadline {
+            log::warn!("{fqn}: nothing publishes {topic} after {timeout:?}; starting anyway");
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    Ok(())
+}
+
 /// The first wait for a reset answer before the request is sent again; it doubles from there.
 const RESET_RETRY_FIRST: Duration = Duration::from_millis(20);
 /// The longest wait for a reset answer before the request is sent again.
@@ -358,6 +376,7 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
         clock: node.clock(),
         startup: Some(startup),
     };
+    wait_for_executor(node, startup).await?;
     log::info!(
         "{fqn}: {} episodes of {} strikes, seed {}",
         config.episodes,
