@@ -38,6 +38,8 @@ learner:
       reuse_iterations: 2           # iterations whose episodes enter an update
       ridge: 1.0e-6
       covariance_floor: 1.0e-6
+      covariance_shrinkage: 0.3     # weight of the old covariance in the new one (0 = plain ML)
+      feature_degree: 4             # polynomial degree of the value features (the paper: 2)
       state_dependent_options: true
       final_state_distribution: false
       max_solver_iterations: 500

@@ -257,17 +257,6 @@ fn via_point(args: &ViaPointArgs) -> Result<()> {
     })
 }
 
-/// The learner defaults for hockey: one option per strike (2 and 4 options learned slower in a
-/// sweep over seeds 0-2), 50 episodes per update, the last 2 iterations reused.
-fn hockey_learner() -> HirepsConfig {
-    HirepsConfig {
-        options: 1,
-        episodes_per_iteration: 50,
-        reuse_iterations: 2,
-        ..HirepsConfig::default()
-    }
-}
-
 /// The columns that hockey adds to episodes.csv.
 const HOCKEY_COLUMNS: [&str; 5] = [
     "zone_reward",
@@ -606,7 +595,7 @@ fn train_run(args: &TrainArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let config = load_learner_config(args.run.learner_config.as_deref(), hockey_learner())?;
+    let config = load_learner_config(args.run.learner_config.as_deref(), HirepsConfig::hockey())?;
     run_or_compare(&args.run, &args.out, "hockey", |algorithm, seed, dir| {
         if args.in_process {
             train_hockey_run(args, algorithm, seed, &config, dir)

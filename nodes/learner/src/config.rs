@@ -39,6 +39,16 @@ pub struct HirepsConfig {
     pub ridge: f64,
     /// Eigenvalue floor of option covariances, as a fraction of the initial variance per dimension.
     pub covariance_floor: f64,
+    /// Weight of the old covariance in an option's new one, `Sigma = lambda Sigma_old + (1 -
+    /// lambda) Sigma_wML` (0 = plain weighted ML, the paper): the shrinkage toward the old
+    /// covariance of Abdolmaleki et al. (Humanoids 2015, "Regularized covariance estimation for
+    /// weighted maximum likelihood policy search methods"), which slows the collapse of
+    /// exploration.
+    pub covariance_shrinkage: f64,
+    /// Total degree of the polynomial state features of the value functions V_k: 2 is the paper's
+    /// squared features (all linear and squared terms and the cross products); higher degrees add
+    /// every monomial up to it, for value functions with sharper edges (hockey's reward zones).
+    pub feature_degree: usize,
     /// Whether option means depend linearly on the state (`omega = W [1; s]`) or are constant.
     pub state_dependent_options: bool,
     /// Give the final-state distribution mu_{K+1} its own KL bound and value function V_{K+1}
@@ -62,6 +72,8 @@ impl Default for HirepsConfig {
             reuse_iterations: 3,
             ridge: 1e-6,
             covariance_floor: 1e-6,
+            covariance_shrinkage: 0.0,
+            feature_degree: 2,
             state_dependent_options: true,
             final_state_distribution: false,
             max_solver_iterations: 500,
@@ -71,14 +83,19 @@ impl Default for HirepsConfig {
 }
 
 impl HirepsConfig {
-    /// The hockey preset: one option per step (the demonstration is one strategy), 50 episodes
-    /// per update and the last 2 iterations reused; the rest as [`HirepsConfig::default`].
+    /// The hockey preset: one option per step (the demonstration is one strategy; 2 and 4
+    /// options learned slower in a sweep over seeds 0-2), 50 episodes per update, the last 2
+    /// iterations reused, quartic value features (the zone reward has sharp edges) and the
+    /// covariance shrunk 0.3 toward the old one (with both: 1.78 -> 2.22 over seeds 0-4, 1.50 ->
+    /// 1.77 over seeds 5-9); the rest as [`HirepsConfig::default`].
     /// Shared by the in-process run and the learner node, so that both learn alike.
     pub fn hockey() -> Self {
         Self {
             options: 1,
             episodes_per_iteration: 50,
             reuse_iterations: 2,
+            feature_degree: 4,
+            covariance_shrinkage: 0.3,
             ..Self::default()
         }
     }
@@ -120,6 +137,16 @@ impl HirepsConfig {
                 self.covariance_floor,
                 "a finite number > 0",
             ));
+        }
+        if !(0.0..1.0).contains(&self.covariance_shrinkage) {
+            return Err(bad(
+                "covariance_shrinkage",
+                self.covariance_shrinkage,
+                "a number in [0, 1)",
+            ));
+        }
+        if self.feature_degree < 2 {
+            return Err(bad("feature_degree", self.feature_degree, "at least 2"));
         }
         if self.max_solver_iterations == 0 {
             return Err(bad(

@@ -1,5 +1,6 @@
-//! State features: standardisation, the squared features phi_sq(s) and the per-option features
-//! phi(s) = concat_o [pi(o|s) phi_sq(s)] of the paper (Sec. III).
+//! State features: standardisation, the squared features phi_sq(s) (optionally with higher-degree
+//! monomials) and the per-option features phi(s) = concat_o [pi(o|s) phi_sq(s)] of the paper
+//! (Sec. III).
 
 use crate::policy::Gating;
 use nalgebra::{DMatrix, DVector};
@@ -44,13 +45,19 @@ impl Standardiser {
     }
 }
 
-/// Number of squared features of a `state_dim`-dimensional state: linear, squares, cross terms.
-pub fn squared_feature_count(state_dim: usize) -> usize {
-    2 * state_dim + state_dim * (state_dim - 1) / 2
+/// Number of monomials of total degree `degree` in `state_dim` variables: C(state_dim + degree - 1, degree).
+fn monomial_count(state_dim: usize, degree: usize) -> usize {
+    (1..=degree).fold(1, |c, j| c * (state_dim + j - 1) / j)
 }
 
-/// phi_sq(z): every linear term, every square and every product of two coordinates.
-pub fn squared_features(z: &[f64], out: &mut Vec<f64>) {
+/// Number of polynomial features of a `state_dim`-dimensional state up to `degree` (>= 2).
+pub fn polynomial_feature_count(state_dim: usize, degree: usize) -> usize {
+    (1..=degree).map(|j| monomial_count(state_dim, j)).sum()
+}
+
+/// phi(z) up to total degree `degree` (>= 2): phi_sq(z), i.e. every linear term, every square and
+/// every product of two coordinates, then every monomial of degree 3..=degree.
+pub fn polynomial_features(z: &[f64], degree: usize, out: &mut Vec<f64>) {
     out.extend_from_slice(z);
     out.extend(z.iter().map(|v| v * v));
     for a in 0..z.len() {
@@ -58,22 +65,41 @@ pub fn squared_features(z: &[f64], out: &mut Vec<f64>) {
             out.push(z[a] * z[b]);
         }
     }
+    for j in 3..=degree {
+        push_monomials(z, j, 0, 1.0, out);
+    }
+}
+
+/// Pushes `product` times every monomial of degree `degree` in the coordinates `z[start..]`.
+fn push_monomials(z: &[f64], degree: usize, start: usize, product: f64, out: &mut Vec<f64>) {
+    if degree == 0 {
+        out.push(product);
+        return;
+    }
+    for a in start..z.len() {
+        push_monomials(z, degree - 1, a, product * z[a], out);
+    }
 }
 
 /// Feature matrix (features x samples) of raw `states` (state_dim x samples): per-option features
-/// weighted by the gating when `gating` is given, else the plain squared features.
+/// weighted by the gating when `gating` is given, else the plain polynomial features up to `degree`.
 pub fn feature_matrix(
     states: &DMatrix<f64>,
     standardiser: &Standardiser,
     gating: Option<&Gating>,
+    degree: usize,
 ) -> DMatrix<f64> {
-    let f = squared_feature_count(states.nrows());
+    let f = polynomial_feature_count(states.nrows(), degree);
     let options = gating.map_or(1, Gating::options);
     let mut out = DMatrix::zeros(f * options, states.ncols());
     let mut phi = Vec::with_capacity(f);
     for (i, state) in states.column_iter().enumerate() {
         phi.clear();
-        squared_features(standardiser.apply(state.as_slice()).as_slice(), &mut phi);
+        polynomial_features(
+            standardiser.apply(state.as_slice()).as_slice(),
+            degree,
+            &mut phi,
+        );
         match gating {
             None => out.column_mut(i).copy_from_slice(&phi),
             Some(g) => {
@@ -97,5 +123,34 @@ pub fn normalise_rows(features: &mut DMatrix<f64>) {
         if rms > 1e-12 {
             row /= rms;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn degree_two_is_the_squared_features() {
+        let mut phi = Vec::new();
+        polynomial_features(&[2.0, 3.0], 2, &mut phi);
+        assert_eq!(phi, [2.0, 3.0, 4.0, 9.0, 6.0]);
+        assert_eq!(polynomial_feature_count(2, 2), 5);
+        assert_eq!(polynomial_feature_count(3, 2), 9);
+    }
+
+    #[test]
+    fn higher_degrees_append_every_monomial() {
+        let mut phi = Vec::new();
+        polynomial_features(&[2.0, 3.0], 4, &mut phi);
+        // degree 3: x^3 x^2y xy^2 y^3, degree 4: x^4 x^3y x^2y^2 xy^3 y^4
+        let higher = [8.0, 12.0, 18.0, 27.0, 16.0, 24.0, 36.0, 54.0, 81.0];
+        assert_eq!(phi[..5], [2.0, 3.0, 4.0, 9.0, 6.0]);
+        assert_eq!(phi[5..], higher);
+        assert_eq!(polynomial_feature_count(2, 4), phi.len());
+        let mut phi3 = Vec::new();
+        polynomial_features(&[1.0, 2.0, 3.0], 3, &mut phi3);
+        assert_eq!(polynomial_feature_count(3, 3), phi3.len());
+        assert_eq!(phi3.len(), 19);
     }
 }

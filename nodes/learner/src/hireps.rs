@@ -319,7 +319,12 @@ impl Hireps {
         let features = (0..blocks)
             .map(|k| {
                 let gating = (k < k_max).then(|| &self.policies[k].gating);
-                let mut phi = feature_matrix(&states[k], &standardisers[k], gating);
+                let mut phi = feature_matrix(
+                    &states[k],
+                    &standardisers[k],
+                    gating,
+                    self.config.feature_degree,
+                );
                 normalise_rows(&mut phi);
                 phi
             })
@@ -502,6 +507,8 @@ impl Hireps {
                     .ok_or_else(|| format!("step {} option {o}: singular regression", k + 1))?;
             let covariance =
                 floor_covariance(&covariance, &self.omega_scale, self.config.covariance_floor);
+            let lambda = self.config.covariance_shrinkage;
+            let covariance = old.options[o].covariance() * lambda + covariance * (1.0 - lambda);
             let option = OptionPolicy::new(
                 raw_gain(&coefficients, standardiser, self.shape),
                 covariance,
