@@ -160,7 +160,7 @@ impl Received {
 
     /// Adds the episode results of a manager's journal.
     fn load_results(&mut self, path: &Path) {
-        for result in manager_journal(path) {
+        for result in episode_manager::ros::journalled_results(path) {
             self.file(&JournalEntry::Episode(result));
         }
     }
@@ -177,18 +177,6 @@ impl Received {
         }
         Ok(received)
     }
-}
-
-/// The episode results in a manager's journal (JSON lines; a torn line is skipped; none if the
-/// file is not there).
-fn manager_journal(path: &Path) -> Vec<EpisodeResult> {
-    std::fs::read_to_string(path)
-        .map(|text| {
-            text.lines()
-                .filter_map(|line| serde_json::from_str(line).ok())
-                .collect()
-        })
-        .unwrap_or_default()
 }
 
 /// What came back over DDS.
@@ -365,7 +353,7 @@ async fn watch(
                 if manager_done {
                     // It published every result; one that was lost on the way (the manager
                     // left before a repair) is in its journal.
-                    for result in manager_journal(&plan.manager_results) {
+                    for result in episode_manager::ros::journalled_results(&plan.manager_results) {
                         let valid = result.valid;
                         if keep(&mut received, JournalEntry::Episode(result))? && valid {
                             bar.inc(1);

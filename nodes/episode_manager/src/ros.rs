@@ -145,6 +145,18 @@ fn append_result(path: &Path, result: &EpisodeResult) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))
 }
 
+/// The episode results journalled by [`append_result`] (JSON lines; a torn line, the one being
+/// written when the manager was stopped, is skipped; none if the file is not there).
+pub fn journalled_results(path: &Path) -> Vec<EpisodeResult> {
+    std::fs::read_to_string(path)
+        .map(|text| {
+            text.lines()
+                .filter_map(|line| serde_json::from_str(line).ok())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
 /// Replaces the progress file atomically (write a temporary file, then rename): a crash leaves
 /// the old or the new progress, never a torn one.
 fn save_progress(path: &Path, seed: u64, progress: Progress) -> anyhow::Result<()> {
@@ -366,7 +378,7 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
     // No wait for the server's match event here: it was seen to be missed (the wait then never
     // ends); the first reset instead retries for up to startup_timeout_s.
     let startup = Duration::from_secs_f64(config.startup_timeout_s.max(0.0));
-    let link = DdsLink {
+    let mut link = DdsLink {
         handle: Handle::current(),
         inbox,
         decisions: node.create_publisher(DECISION_TOPIC, &qos::commands())?,
@@ -415,8 +427,24 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
         }
         save_progress(path, config.seed, progress)?;
     }
+    // Results published just before the stop may not have reached the learner (the nodes stop
+    // together), and nobody else has them to replay: they are sent again (the learner records
+    // each episode once), as many as the results topic keeps.
+    let resend: Vec<EpisodeResult> = match (&interrupted, &results_file) {
+        (Some(_), Some(path)) => {
+            let results = journalled_results(path);
+            let skip = results.len().saturating_sub(qos::RESULTS_DEPTH);
+            results.into_iter().skip(skip).collect()
+        }
+        _ => Vec::new(),
+    };
     let worker_fqn = fqn.clone();
     let outcome = tokio::task::spawn_blocking(move || {
+        for result in resend {
+            if let Err(e) = link.send(Outbound::Episode(result)) {
+                log::warn!("{worker_fqn}: {e}");
+            }
+        }
         let (mut world, mut policy) =
             remote_pair(link, shape, config.reward, config.referee, config.timeouts);
         policy.resume_after(progress.valid);

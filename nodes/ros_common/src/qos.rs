@@ -38,8 +38,11 @@ pub const fn commands() -> QosProfile {
 /// matches late (a restarted learner, a recorder) still gets the recent history, and a burst of
 /// results is not overwritten before the reader takes it.
 pub const fn results() -> QosProfile {
-    reliable(100).durability(Durability::TransientLocal)
+    reliable(RESULTS_DEPTH).durability(Durability::TransientLocal)
 }
+
+/// The history depth of [`results()`].
+pub const RESULTS_DEPTH: usize = 100;
 
 /// Best-effort, volatile, keep-last 1: rclcpp's `ClockQoS`, for `/clock`.
 pub const fn clock() -> QosProfile {
