@@ -713,8 +713,7 @@ impl LearnerNode {
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
             Err(source) => return Err(CheckpointError::Io { path, source }.into()),
         };
-        let lines: Vec<&str> = text.split_inclusive('\n').collect();
-        for (i, line) in lines.iter().enumerate() {
+        for (i, line) in text.split_inclusive('\n').enumerate() {
             let at =
                 |message: String| checkpoint::corrupt(&path, format!("line {}: {message}", i + 1));
             if !line.ends_with('\n') {

@@ -4,21 +4,16 @@
 mod common;
 
 use common::SHAPE;
-use learner::{EpisodeSample, Hireps, HirepsConfig, InitialPolicy};
+use learner::{EpisodeSample, Hireps, HirepsConfig};
 
 fn learner(covariance_shrinkage: f64) -> Hireps {
-    let init = InitialPolicy {
-        mean: vec![0.0; 3],
-        std: vec![1.0; 3],
-        option_spread: 1.0,
-    };
     let config = HirepsConfig {
         episodes_per_iteration: 40,
         options: 1,
         covariance_shrinkage,
         ..HirepsConfig::default()
     };
-    Hireps::new(config, SHAPE, &init, 9).unwrap()
+    common::toy_learner_with(config, 9)
 }
 
 fn episodes(l: &mut Hireps) -> Vec<EpisodeSample> {

@@ -4,20 +4,15 @@
 mod common;
 
 use common::SHAPE;
-use learner::{EpisodeSample, Hireps, HirepsConfig, InitialPolicy};
+use learner::{EpisodeSample, Hireps, HirepsConfig};
 
 fn learner(feature_degree: usize) -> Hireps {
-    let init = InitialPolicy {
-        mean: vec![0.0; 3],
-        std: vec![1.0; 3],
-        option_spread: 1.0,
-    };
     let config = HirepsConfig {
         episodes_per_iteration: 60,
         feature_degree,
         ..HirepsConfig::default()
     };
-    Hireps::new(config, SHAPE, &init, 5).unwrap()
+    common::toy_learner_with(config, 5)
 }
 
 /// Episodes whose final reward is a quartic of the final state, so V_2 is not quadratic.

@@ -14,14 +14,21 @@ pub const SHAPE: ProblemShape = ProblemShape {
 /// A fresh learner on [`SHAPE`], options around 0 with unit exploration, default configuration
 /// but `episodes_per_iteration`.
 pub fn toy_learner(episodes_per_iteration: usize, seed: u64) -> Hireps {
+    toy_learner_with(
+        HirepsConfig {
+            episodes_per_iteration,
+            ..HirepsConfig::default()
+        },
+        seed,
+    )
+}
+
+/// A fresh learner on [`SHAPE`] with `config`, options around 0 with unit exploration.
+pub fn toy_learner_with(config: HirepsConfig, seed: u64) -> Hireps {
     let init = InitialPolicy {
         mean: vec![0.0; 3],
         std: vec![1.0; 3],
         option_spread: 1.0,
-    };
-    let config = HirepsConfig {
-        episodes_per_iteration,
-        ..HirepsConfig::default()
     };
     Hireps::new(config, SHAPE, &init, seed).unwrap()
 }
