@@ -5,13 +5,16 @@
 #      process on this machine: wall times and their ratio, with the simulator's default streams
 #      and with params/sparse_streams.yaml;
 #   2. latency from publishing PrimitiveParameters to receiving the JointTrajectory on the arm
-#      topic (median, p99) over 2000 messages.
+#      topic (median, p99) over 2000 messages;
+#   3. one bare DDS hop between two processes (ping-pong of a small message), the floor under
+#      every message of the node set.
 # The library benchmarks (HiREPS update, DMP, strike, tracker, camera) are `cargo bench -p ...`.
 # Run on an idle machine: figures under load are noise.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 episodes="${EPISODES:-1500}"
 cargo build --release --bin hockey
+cargo build --release -p ros_common --example hop_latency
 cargo test --release -p dmp_executor --test dds_node --no-run
 out="$(mktemp -d)"
 exec unshare --net sh -c '
@@ -29,4 +32,7 @@ exec unshare --net sh -c '
   done
   python3 -c "import sys; l,d,s=map(float,sys.argv[1:4]); print(f\"hockey train, {sys.argv[4]} episodes: in process {l:.2f} s; over DDS {d:.2f} s, ratio {d/l:.2f}; with params/sparse_streams.yaml {s:.2f} s, ratio {s/l:.2f} (target <= 1.25); episodes.csv identical\")" "$local_s" "$dds_s" "$sparse_s" "$episodes"
   HOCKEY_LATENCY_ROUNDS=2000 cargo test --release --offline -q -p dmp_executor --test dds_node -- --include-ignored --nocapture 2>&1 | grep "PrimitiveParameters -> JointTrajectory"
+  target/release/examples/hop_latency echo & echo_pid=$!
+  target/release/examples/hop_latency ping 2000
+  kill "$echo_pid"
 ' sh "$episodes" "$out"
