@@ -28,7 +28,9 @@ async fn main() -> anyhow::Result<()> {
         Some("echo") => echo().await,
         Some("ping") => {
             let rounds = match args.next() {
-                Some(r) => r.parse().with_context(|| format!("ROUNDS: not a count: {r}"))?,
+                Some(r) => r
+                    .parse()
+                    .with_context(|| format!("ROUNDS: not a count: {r}"))?,
                 None => 2000,
             };
             ping(rounds).await
@@ -81,11 +83,11 @@ async fn ping(rounds: usize) -> anyhow::Result<()> {
         if started.elapsed() > DISCOVERY {
             bail!("no pong within {DISCOVERY:?}: is `hop_latency echo` running in this namespace?");
         }
-        pings.publish(message(0)).map_err(|e| anyhow::anyhow!("{e:?}"))?;
-        let answer = tokio::time::timeout(
-            Duration::from_millis(100),
-            next_sample(&mut stream, &pongs),
-        );
+        pings
+            .publish(message(0))
+            .map_err(|e| anyhow::anyhow!("{e:?}"))?;
+        let answer =
+            tokio::time::timeout(Duration::from_millis(100), next_sample(&mut stream, &pongs));
         if let Ok(Some(Ok(_))) = answer.await {
             break;
         }
@@ -93,7 +95,8 @@ async fn ping(rounds: usize) -> anyhow::Result<()> {
     // Drain late pongs of the discovery pings.
     while let Ok(Some(Ok(_))) =
         tokio::time::timeout(Duration::from_millis(200), next_sample(&mut stream, &pongs)).await
-    {}
+    {
+    }
     let mut round_trips = Vec::with_capacity(rounds);
     for sequence in 1..=rounds {
         let sent = Instant::now();
