@@ -7,10 +7,11 @@
 
 use crate::report::StrikePaths;
 use anyhow::{Context, Result};
-use dmp_executor::msg::to_joint_trajectory;
+use dmp_executor::msg::write_joint_trajectory;
 use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples, urdf_limits};
 use episode_manager::{Task, Transition};
 use hockey_msgs::builtin_interfaces::Time;
+use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
 use learner::{InitialPolicy, ProblemShape};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig};
 use rand::SeedableRng;
@@ -67,6 +68,10 @@ pub struct HockeyTask {
     world: HockeyWorld,
     /// The dmp_executor node's planner, with its default settings.
     planner: StrikePlanner,
+    /// The robot's joint names, as every trajectory message carries them.
+    joint_names: Vec<String>,
+    /// The latest strike's trajectory message, kept so that the next one reuses its buffers.
+    message: JointTrajectoryMsg,
     demonstration_omega: [f64; OMEGA_LEN],
     /// The strikes of the episode in progress.
     strikes: Vec<StrikeOutcome>,
@@ -102,6 +107,8 @@ impl HockeyTask {
         .context("imitating the demonstration")?;
         let world = HockeyWorld::new(config, robot).context("building the world")?;
         Ok(Self {
+            joint_names: world.robot().joint_names().map(str::to_owned).collect(),
+            message: JointTrajectoryMsg::default(),
             world,
             planner,
             demonstration_omega: demonstration.omega(),
@@ -198,19 +205,18 @@ impl HockeyTask {
     /// limits clamped): the DMP from the rest pose to (goal, goal velocity), a stop segment, the
     /// joint limits (goal clamped, the motion slowed down where needed), and the times rounded
     /// to nanoseconds as a `JointTrajectory` message carries them. Also returns the time scale.
-    pub fn strike_trajectory(&self, omega: &[f64]) -> Result<(JointTrajectory, f64)> {
+    pub fn strike_trajectory(&mut self, omega: &[f64]) -> Result<(JointTrajectory, f64)> {
         let rest = self.world.rest_positions();
         let (limited, report) = self.planner.plan(&rest, omega, LimitMode::Clamp)?;
         // Through the very message the executor publishes and the simulator node decodes, so
         // that a run over DDS strikes bit for bit as this one.
-        let names: Vec<String> = self
-            .world
-            .robot()
-            .joint_names()
-            .map(str::to_owned)
-            .collect();
-        let message = to_joint_trajectory(&limited, &names, Time::default())?;
-        let trajectory = simulator::msg::trajectory_from_msg(&message, self.world.robot())?;
+        write_joint_trajectory(
+            &limited,
+            &self.joint_names,
+            Time::default(),
+            &mut self.message,
+        )?;
+        let trajectory = simulator::msg::trajectory_from_msg(&self.message, self.world.robot())?;
         Ok((trajectory, report.time_scale))
     }
 

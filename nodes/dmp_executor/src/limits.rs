@@ -70,6 +70,19 @@ impl LimitReport {
 /// Relative slack so a trajectory exactly at a limit is not slowed by rounding.
 const SLACK: f64 = 1e-9;
 
+/// For every sample interval k, in time order: k and `(v[k+1] - v[k]) / (t[k+1] - t[k])` of
+/// each joint, in joint order.
+fn stepwise_accelerations(
+    trajectory: &Trajectory,
+) -> impl Iterator<Item = (usize, impl Iterator<Item = f64> + '_)> + '_ {
+    let intervals = trajectory.points().zip(trajectory.points().skip(1));
+    intervals.enumerate().map(|(k, (a, b))| {
+        let dt = b.time - a.time;
+        let joints = a.velocities.iter().zip(b.velocities);
+        (k, joints.map(move |(va, vb)| (vb - va) / dt))
+    })
+}
+
 impl JointLimits {
     /// Number of joints.
     pub fn n_joints(&self) -> usize {
@@ -167,8 +180,8 @@ impl JointLimits {
         }
         // What the arm sees between samples: the velocity change over the interval, which may
         // exceed the accelerations at the samples (e.g. where a position was clamped).
-        for (k, a) in self.stepwise_accelerations(trajectory) {
-            for (j, &a) in a.iter().enumerate() {
+        for (k, accelerations) in stepwise_accelerations(trajectory) {
+            for (j, a) in accelerations.enumerate() {
                 if a.is_nan() || a.abs() > self.acceleration[j] * (1.0 + SLACK) {
                     return Err(DmpError::LimitExceeded {
                         what: "acceleration between samples",
@@ -181,25 +194,6 @@ impl JointLimits {
             }
         }
         Ok(())
-    }
-
-    /// (k, (v[k+1] - v[k]) / (t[k+1] - t[k]) per joint) for every sample interval.
-    fn stepwise_accelerations<'a>(
-        &self,
-        trajectory: &'a Trajectory,
-    ) -> impl Iterator<Item = (usize, Vec<f64>)> + 'a {
-        let points: Vec<_> = trajectory.points().collect();
-        (1..points.len()).map(move |k| {
-            let (a, b) = (&points[k - 1], &points[k]);
-            let dt = b.time - a.time;
-            let accelerations = a
-                .velocities
-                .iter()
-                .zip(b.velocities)
-                .map(|(va, vb)| (vb - va) / dt)
-                .collect();
-            (k - 1, accelerations)
-        })
     }
 
     /// Brings `trajectory` within the limits (or rejects it, per `mode`).
@@ -219,83 +213,58 @@ impl JointLimits {
             ));
         }
         self.check_joint_count(trajectory)?;
-        // Slowing down by s divides velocities by s and accelerations by s^2.
+        // Slowing down by s divides velocities by s and accelerations (also those between
+        // samples) by s^2: `slowdown` turns |value| / limit into the s that value needs.
         let mut scale: f64 = 1.0;
         let mut slowed_by = None;
+        let mut demand = |what, joint, value: f64, limit: f64, slowdown: fn(f64) -> f64| {
+            // Within its limit a value needs no slow-down (|value| / limit <= 1 <= scale, after
+            // rounding too), so most values skip the division.
+            if value.abs() <= limit {
+                return;
+            }
+            let needed = slowdown(value.abs() / limit);
+            if needed > scale {
+                scale = needed;
+                slowed_by = Some(LimitHit {
+                    joint,
+                    what,
+                    value,
+                    limit,
+                });
+            }
+        };
         for point in trajectory.points() {
             for j in 0..self.n_joints() {
                 let (v, a) = (point.velocities[j], point.accelerations[j]);
-                for (what, needed, value, limit) in [
-                    ("velocity", v.abs() / self.velocity[j], v, self.velocity[j]),
-                    (
-                        "acceleration",
-                        (a.abs() / self.acceleration[j]).sqrt(),
-                        a,
-                        self.acceleration[j],
-                    ),
-                ] {
-                    if needed > scale {
-                        scale = needed;
-                        slowed_by = Some(LimitHit {
-                            joint: j,
-                            what,
-                            value,
-                            limit,
-                        });
-                    }
-                }
+                demand("velocity", j, v, self.velocity[j], |ratio| ratio);
+                demand("acceleration", j, a, self.acceleration[j], f64::sqrt);
             }
         }
-        // Velocity changes between samples scale by 1/s^2 as well.
-        for (_, a) in self.stepwise_accelerations(trajectory) {
-            for (j, &a) in a.iter().enumerate() {
-                let needed = (a.abs() / self.acceleration[j]).sqrt();
-                if needed > scale {
-                    scale = needed;
-                    slowed_by = Some(LimitHit {
-                        joint: j,
-                        what: "acceleration between samples",
-                        value: a,
-                        limit: self.acceleration[j],
-                    });
-                }
+        for (_, accelerations) in stepwise_accelerations(trajectory) {
+            for (j, a) in accelerations.enumerate() {
+                let what = "acceleration between samples";
+                demand(what, j, a, self.acceleration[j], f64::sqrt);
             }
         }
         let mut clamped_positions = 0;
         let mut position_clamps: Vec<LimitHit> = Vec::new();
-        let n = self.n_joints();
-        let len = trajectory.n_samples() * n;
-        let (mut positions, mut velocities, mut accelerations) = (
-            Vec::with_capacity(len),
-            Vec::with_capacity(len),
-            Vec::with_capacity(len),
-        );
-        for point in trajectory.points() {
-            for j in 0..n {
-                let p = point.positions[j];
-                let inside = p.clamp(self.lower[j], self.upper[j]);
-                if inside != p {
-                    clamped_positions += 1;
-                    if !position_clamps.iter().any(|hit| hit.joint == j) {
-                        position_clamps.push(LimitHit {
-                            joint: j,
-                            what: "position",
-                            value: p,
-                            limit: inside,
-                        });
-                    }
-                    positions.push(inside);
-                    velocities.push(0.0);
-                    accelerations.push(0.0);
-                } else {
-                    positions.push(p);
-                    velocities.push(point.velocities[j] / scale);
-                    accelerations.push(point.accelerations[j] / (scale * scale));
-                }
+        let limited = trajectory.slowed_down(scale, |j, p| {
+            let inside = p.clamp(self.lower[j], self.upper[j]);
+            if inside == p {
+                return None;
             }
-        }
-        let times = trajectory.times().iter().map(|t| t * scale).collect();
-        let limited = Trajectory::new(n, times, &positions, &velocities, &accelerations)?;
+            clamped_positions += 1;
+            if !position_clamps.iter().any(|hit| hit.joint == j) {
+                position_clamps.push(LimitHit {
+                    joint: j,
+                    what: "position",
+                    value: p,
+                    limit: inside,
+                });
+            }
+            Some(inside)
+        })?;
         Ok((
             limited,
             LimitReport {

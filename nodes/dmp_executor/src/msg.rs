@@ -65,28 +65,38 @@ pub fn to_joint_trajectory(
     joint_names: &[String],
     stamp: Time,
 ) -> Result<JointTrajectory, MsgError> {
+    let mut message = JointTrajectory::default();
+    write_joint_trajectory(trajectory, joint_names, stamp, &mut message)?;
+    Ok(message)
+}
+
+/// [`to_joint_trajectory`] into `message`, reusing its allocations: a sender of one
+/// trajectory after another allocates nothing per point. On error `message` is partly written.
+pub fn write_joint_trajectory(
+    trajectory: &Trajectory,
+    joint_names: &[String],
+    stamp: Time,
+    message: &mut JointTrajectory,
+) -> Result<(), MsgError> {
     if joint_names.len() != trajectory.n_joints() {
         return Err(MsgError::JointNames {
             names: joint_names.len(),
             joints: trajectory.n_joints(),
         });
     }
-    let points = trajectory
-        .points()
-        .map(|point| {
-            Ok(JointTrajectoryPoint {
-                positions: point.positions.to_vec(),
-                velocities: point.velocities.to_vec(),
-                time_from_start: duration_from_secs(point.time)?,
-                ..JointTrajectoryPoint::default()
-            })
-        })
-        .collect::<Result<Vec<_>, MsgError>>()?;
-    Ok(JointTrajectory {
-        header: header(stamp),
-        joint_names: joint_names.to_vec(),
-        points,
-    })
+    message.header = header(stamp);
+    joint_names.clone_into(&mut message.joint_names);
+    message
+        .points
+        .resize_with(trajectory.n_samples(), JointTrajectoryPoint::default);
+    for (sent, point) in message.points.iter_mut().zip(trajectory.points()) {
+        point.positions.clone_into(&mut sent.positions);
+        point.velocities.clone_into(&mut sent.velocities);
+        sent.accelerations.clear();
+        sent.effort.clear();
+        sent.time_from_start = duration_from_secs(point.time)?;
+    }
+    Ok(())
 }
 
 /// The trajectory without points that joint_trajectory_controller reads as "stop now and hold".
@@ -185,6 +195,23 @@ mod tests {
         );
         let e = to_joint_trajectory(&trajectory(), &names[..1], stamp).unwrap_err();
         assert_eq!(e.to_string(), "1 joint names for a trajectory of 2 joints");
+    }
+
+    #[test]
+    fn a_reused_message_is_written_as_a_new_one() {
+        let names = vec!["a".to_owned(), "b".to_owned()];
+        // An earlier message with more points, other names, a stamp and accelerations.
+        let times = vec![0.0, 1.0, 2.0, 3.0, 4.0];
+        let longer = Trajectory::new(2, times, &[9.0; 10], &[9.0; 10], &[0.0; 10]).unwrap();
+        let other_names = ["x".to_owned(), "y".to_owned()];
+        let stamp = Time { sec: 1, nanosec: 0 };
+        let mut message = to_joint_trajectory(&longer, &other_names, stamp).unwrap();
+        message.points[0].accelerations = vec![1.0, 2.0];
+        write_joint_trajectory(&trajectory(), &names, Time::default(), &mut message).unwrap();
+        assert_eq!(
+            message,
+            to_joint_trajectory(&trajectory(), &names, Time::default()).unwrap()
+        );
     }
 
     #[test]

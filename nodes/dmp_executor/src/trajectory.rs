@@ -85,6 +85,37 @@ impl Trajectory {
         Ok(self)
     }
 
+    /// The trajectory taking `scale` (>= 1) times as long: times multiplied by `scale`,
+    /// velocities divided by it, accelerations by its square; where `clamp(joint, position)`
+    /// returns a (finite) position, the joint is held there at rest instead. `clamp` sees the
+    /// samples in time order, the joints of each in order.
+    pub(crate) fn slowed_down(
+        &self,
+        scale: f64,
+        mut clamp: impl FnMut(usize, f64) -> Option<f64>,
+    ) -> Result<Self, DmpError> {
+        let times: Vec<f64> = self.times.iter().map(|t| t * scale).collect();
+        // A huge scale can make times infinite or equal; the values stay finite (a finite value
+        // divided by at least 1, or 0 for an infinite scale).
+        check::sample_times("trajectory times", &times, 2)?;
+        let n = self.n_joints;
+        let mut samples = Vec::with_capacity(self.samples.len());
+        for point in self.points() {
+            let row = samples.len();
+            samples.extend_from_slice(point.positions);
+            samples.extend(point.velocities.iter().map(|v| v / scale));
+            samples.extend(point.accelerations.iter().map(|a| a / (scale * scale)));
+            for (j, &p) in point.positions.iter().enumerate() {
+                if let Some(inside) = clamp(j, p) {
+                    samples[row + j] = inside;
+                    samples[row + n + j] = 0.0;
+                    samples[row + 2 * n + j] = 0.0;
+                }
+            }
+        }
+        Ok(Self::from_parts(n, times, samples))
+    }
+
     /// Number of joints.
     pub fn n_joints(&self) -> usize {
         self.n_joints

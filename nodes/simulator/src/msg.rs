@@ -64,38 +64,38 @@ pub fn trajectory_from_msg(
     robot: &RobotModel,
 ) -> Result<JointTrajectory, SimError> {
     msg.validate()?;
-    let known: Vec<String> = robot.joint_names().map(str::to_owned).collect();
     let unknown: Vec<String> = msg
         .joint_names
         .iter()
-        .filter(|name| !known.contains(name))
+        .filter(|name| !robot.joint_names().any(|joint| joint == name.as_str()))
         .cloned()
         .collect();
     if !unknown.is_empty() {
         return Err(SimError::UnknownJoints {
             names: unknown,
-            known,
+            known: robot.joint_names().map(str::to_owned).collect(),
         });
     }
     // Validation made the names distinct, so every robot joint found has one column.
-    let columns: Vec<Option<usize>> = known
-        .iter()
+    let columns: Vec<Option<usize>> = robot
+        .joint_names()
         .map(|name| msg.joint_names.iter().position(|given| given == name))
         .collect();
-    let missing: Vec<String> = known
-        .iter()
-        .zip(&columns)
-        .filter(|(_, column)| column.is_none())
-        .map(|(name, _)| name.clone())
-        .collect();
-    if !missing.is_empty() {
+    if columns.contains(&None) {
+        let missing = robot
+            .joint_names()
+            .zip(&columns)
+            .filter(|(_, column)| column.is_none())
+            .map(|(name, _)| name.to_owned())
+            .collect();
         return Err(SimError::MissingJoints {
             names: missing,
-            expected: known.len(),
+            expected: columns.len(),
         });
     }
     let columns: Vec<usize> = columns.into_iter().flatten().collect();
-    let reorder = |values: &[f64]| columns.iter().map(|&c| values[c]).collect::<Vec<f64>>();
+    // The robot has JOINT_COUNT joints, each named once, so every point has a value per column.
+    let reorder = |values: &[f64]| -> JointVector { std::array::from_fn(|j| values[columns[j]]) };
 
     let with_velocities = msg.points.iter().position(|p| !p.velocities.is_empty());
     let velocities = match with_velocities {
@@ -117,8 +117,8 @@ pub fn trajectory_from_msg(
         .iter()
         .map(|p| time_from_start_s(p.time_from_start))
         .collect();
-    let positions: Vec<Vec<f64>> = msg.points.iter().map(|p| reorder(&p.positions)).collect();
-    JointTrajectory::new(times, &positions, velocities.as_deref())
+    let positions: Vec<JointVector> = msg.points.iter().map(|p| reorder(&p.positions)).collect();
+    JointTrajectory::from_joint_vectors(times, &positions, velocities.as_deref())
 }
 
 /// A trajectory as the arm topic carries it, joints in URDF order, each time rounded to the

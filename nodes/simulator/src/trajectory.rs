@@ -29,6 +29,24 @@ impl JointTrajectory {
         positions: &[Vec<f64>],
         velocities: Option<&[Vec<f64>]>,
     ) -> Result<Self, SimError> {
+        Self::from_rows(times, positions, velocities)
+    }
+
+    /// [`Self::new`] from rows that already hold [`JOINT_COUNT`] values each (no allocation
+    /// per point, e.g. for a decoded message).
+    pub fn from_joint_vectors(
+        times: Vec<f64>,
+        positions: &[JointVector],
+        velocities: Option<&[JointVector]>,
+    ) -> Result<Self, SimError> {
+        Self::from_rows(times, positions, velocities)
+    }
+
+    fn from_rows<R: AsRef<[f64]>>(
+        times: Vec<f64>,
+        positions: &[R],
+        velocities: Option<&[R]>,
+    ) -> Result<Self, SimError> {
         if times.is_empty() {
             return Err(SimError::EmptyTrajectory);
         }
@@ -200,9 +218,9 @@ impl JointTrajectory {
     }
 }
 
-fn joint_rows(
+fn joint_rows<R: AsRef<[f64]>>(
     times: &[f64],
-    rows: &[Vec<f64>],
+    rows: &[R],
     what: &'static str,
 ) -> Result<Vec<JointVector>, SimError> {
     if rows.len() != times.len() {
@@ -215,15 +233,13 @@ fn joint_rows(
     rows.iter()
         .enumerate()
         .map(|(point, row)| {
-            let values: JointVector =
-                row.as_slice()
-                    .try_into()
-                    .map_err(|_| SimError::JointCount {
-                        point,
-                        expected: JOINT_COUNT,
-                        got: row.len(),
-                        what,
-                    })?;
+            let row = row.as_ref();
+            let values: JointVector = row.try_into().map_err(|_| SimError::JointCount {
+                point,
+                expected: JOINT_COUNT,
+                got: row.len(),
+                what,
+            })?;
             if let Some(joint) = values.iter().position(|value| !value.is_finite()) {
                 return Err(SimError::NonFinite {
                     point,
