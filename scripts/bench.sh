@@ -33,6 +33,6 @@ exec unshare --net sh -c '
   python3 -c "import sys; l,d,s=map(float,sys.argv[1:4]); print(f\"hockey train, {sys.argv[4]} episodes: in process {l:.2f} s; over DDS {d:.2f} s, ratio {d/l:.2f}; with params/sparse_streams.yaml {s:.2f} s, ratio {s/l:.2f} (target <= 1.25); episodes.csv identical\")" "$local_s" "$dds_s" "$sparse_s" "$episodes"
   HOCKEY_LATENCY_ROUNDS=2000 cargo test --release --offline -q -p dmp_executor --test dds_node -- --include-ignored --nocapture 2>&1 | grep "PrimitiveParameters -> JointTrajectory"
   target/release/examples/hop_latency echo & echo_pid=$!
+  trap "kill $echo_pid 2>/dev/null" EXIT
   target/release/examples/hop_latency ping 2000
-  kill "$echo_pid"
 ' sh "$episodes" "$out"
