@@ -7,7 +7,7 @@
 
 use crate::report::StrikePaths;
 use anyhow::{Context, Result};
-use dmp_executor::msg::write_joint_trajectory;
+use dmp_executor::msg::{as_sent, write_joint_trajectory};
 use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples, urdf_limits};
 use episode_manager::{Task, Transition};
 use hockey_msgs::builtin_interfaces::Time;
@@ -208,6 +208,7 @@ impl HockeyTask {
     pub fn strike_trajectory(&mut self, omega: &[f64]) -> Result<(JointTrajectory, f64)> {
         let rest = self.world.rest_positions();
         let (limited, report) = self.planner.plan(&rest, omega, LimitMode::Clamp)?;
+        let limited = as_sent(limited, self.planner.limits())?;
         // Through the very message the executor publishes and the simulator node decodes, so
         // that a run over DDS strikes bit for bit as this one.
         write_joint_trajectory(

@@ -11,7 +11,7 @@ use hockey_msgs::std_msgs::Header;
 use hockey_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 use serde::{Deserialize, Serialize};
 
-use crate::{DmpError, Trajectory};
+use crate::{DmpError, JointLimits, Trajectory};
 
 /// Why a trajectory cannot become a message.
 #[derive(Clone, Debug, thiserror::Error)]
@@ -54,6 +54,28 @@ pub fn round_trip_times(trajectory: Trajectory) -> Result<Trajectory, MsgError> 
         .map(|&t| wire_secs(t))
         .collect::<Result<Vec<f64>, MsgError>>()?;
     Ok(trajectory.with_times(times)?)
+}
+
+/// Why a planned trajectory is not sent: see [`as_sent`].
+#[derive(Clone, Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SendError {
+    /// Its times do not fit the message.
+    #[error(transparent)]
+    Wire(#[from] MsgError),
+    /// With the times the message carries, it breaks a limit.
+    #[error("final limit check: {0}")]
+    Limits(DmpError),
+}
+
+/// What the executor node sends for a planned `trajectory`: [`round_trip_times`] of it, checked
+/// against `limits` once more, because the rounding moves the velocity changes between samples
+/// (a slowed-down trajectory sits at its acceleration limit). The in-process run uses it too,
+/// so that it refuses exactly what the node refuses.
+pub fn as_sent(trajectory: Trajectory, limits: &JointLimits) -> Result<Trajectory, SendError> {
+    let rounded = round_trip_times(trajectory)?;
+    limits.check(&rounded).map_err(SendError::Limits)?;
+    Ok(rounded)
 }
 
 /// The message of `trajectory` for the joints `joint_names` (the trajectory's joint order):
@@ -147,6 +169,40 @@ mod tests {
         let positions = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8];
         let velocities = [1.0, -1.0, 2.0, -2.0, 3.0, -3.0, 0.0, 0.0];
         Trajectory::new(2, times, &positions, &velocities, &[0.5; 8]).unwrap()
+    }
+
+    #[test]
+    fn what_is_sent_is_checked_with_the_times_the_message_carries() {
+        let limits = JointLimits {
+            lower: vec![-1.0],
+            upper: vec![1.0],
+            velocity: vec![1.0],
+            acceleration: vec![1.0],
+        };
+        // The velocity change at exactly 1 rad/s^2 over 100400.4 ns, which the message carries
+        // as 100400 ns: 4e-6 faster, beyond the limit.
+        let t = 100_400.4e-9;
+        let at_the_limit = Trajectory::new(1, vec![0.0, t], &[0.0, 0.0], &[0.0, t], &[0.0, 0.0]);
+        let at_the_limit = at_the_limit.unwrap();
+        assert!(limits.check(&at_the_limit).is_ok());
+        let e = as_sent(at_the_limit, &limits).unwrap_err();
+        assert!(matches!(e, SendError::Limits(_)), "{e}");
+        assert!(e.to_string().starts_with("final limit check: "), "{e}");
+        // Within the limits after the rounding too: the rounded trajectory.
+        let sent = as_sent(
+            trajectory(),
+            &JointLimits {
+                lower: vec![-9.0; 2],
+                upper: vec![9.0; 2],
+                velocity: vec![9.0; 2],
+                acceleration: vec![1e4; 2],
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            sent.times(),
+            round_trip_times(trajectory()).unwrap().times()
+        );
     }
 
     #[test]

@@ -26,7 +26,7 @@ use hockey_msgs::std_msgs::Header;
 use hockey_msgs::trajectory_msgs::JointTrajectory;
 use serde::Deserialize;
 
-use crate::msg::{round_trip_times, stop_trajectory, to_joint_trajectory};
+use crate::msg::{SendError, as_sent, stop_trajectory, to_joint_trajectory};
 use crate::{DmpError, LimitHit, LimitMode, LimitReport, PlannerSettings, StrikePlanner};
 
 /// Parameters subscribed (commands QoS).
@@ -355,12 +355,11 @@ impl ExecutorNode {
             .planner
             .plan(start, &omega, self.mode)
             .map_err(|e| self.describe_error(&e))?;
-        let rounded = round_trip_times(trajectory).map_err(|e| e.to_string())?;
         // The last word before the arm: whatever the planner did, check what is sent.
-        self.planner
-            .limits()
-            .check(&rounded)
-            .map_err(|e| format!("final limit check: {}", self.describe_error(&e)))?;
+        let rounded = as_sent(trajectory, self.planner.limits()).map_err(|e| match e {
+            SendError::Limits(e) => format!("final limit check: {}", self.describe_error(&e)),
+            e => e.to_string(),
+        })?;
         let sent = to_joint_trajectory(&rounded, &self.joint_names, Time::default())
             .map_err(|e| e.to_string())?;
         sent.validate()
