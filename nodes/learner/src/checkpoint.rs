@@ -154,10 +154,7 @@ impl Hireps {
     /// files with an error that says which.
     pub fn load_checkpoint(path: &Path) -> Result<Self, CheckpointError> {
         let body: LearnerBody<Self> = load_document(path, CHECKPOINT_FORMAT, CHECKPOINT_VERSION)?;
-        body.learner
-            .config()
-            .validate()
-            .map_err(|e| corrupt(path, e))?;
+        body.learner.check_loaded().map_err(|e| corrupt(path, e))?;
         Ok(body.learner)
     }
 }

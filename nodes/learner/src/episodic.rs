@@ -65,6 +65,31 @@ impl Episodic {
         &self.inner
     }
 
+    /// [`Hireps::check_loaded`] for the baseline: its inner learner, of the one-step shape of
+    /// its K-step shape, and the episode's draw, if any, over all K primitives.
+    pub(crate) fn check_loaded(&self) -> Result<()> {
+        self.inner.check_loaded()?;
+        let inner = Self::inner_shape(&self.shape);
+        if *self.inner.shape() != inner {
+            return Err(crate::LearnerError::InvalidConfig {
+                field: "episodic inner shape",
+                value: format!("{:?}", self.inner.shape()),
+                expected: "one step over the concatenated parameters of all strikes",
+            });
+        }
+        if let Some(drawn) = &self.drawn {
+            crate::error::expect_len("episodic draw", inner.omega_dim, drawn.omega.len())?;
+            if drawn.option >= self.inner.config().options {
+                return Err(crate::LearnerError::OutOfRange {
+                    what: "option of the episodic draw",
+                    index: drawn.option,
+                    len: self.inner.config().options,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Step 0 draws (o, omega) for all K primitives from `state` = s_1; step k returns the k-th
     /// primitive's slice of that draw (same option; `state` is checked but not used, as the
     /// baseline decides open loop).

@@ -64,6 +64,21 @@ impl Gaussian {
         self.mean.len()
     }
 
+    /// Checks a deserialised Gaussian (from a checkpoint): `d` dimensions throughout, finite.
+    pub(crate) fn check_loaded(&self, what: &str, d: usize) -> Result<()> {
+        crate::error::expect_len(format!("{what} mean"), d, self.mean.len())?;
+        for (name, m) in [
+            ("covariance", &self.covariance),
+            ("cholesky", &self.cholesky),
+        ] {
+            crate::error::expect_len(format!("{what} {name} rows"), d, m.nrows())?;
+            crate::error::expect_len(format!("{what} {name} columns"), d, m.ncols())?;
+            crate::error::expect_finite(&format!("{what} {name}"), m.as_slice())?;
+        }
+        crate::error::expect_finite(&format!("{what} mean"), self.mean.as_slice())?;
+        crate::error::expect_finite(&format!("{what} normaliser"), &[self.log_normaliser])
+    }
+
     /// log N(x | mean, covariance).
     pub fn log_density(&self, x: &[f64]) -> f64 {
         log_density_with(&self.cholesky, self.log_normaliser, x, self.mean.as_slice())

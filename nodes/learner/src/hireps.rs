@@ -231,6 +231,35 @@ impl Hireps {
         &self.config
     }
 
+    /// Checks a deserialised learner (from a checkpoint, possibly edited or corrupt): a valid
+    /// configuration, and policies, exploration scale and stored episodes of its shape and
+    /// option count, so that nothing a file says can make it index out of bounds later.
+    pub(crate) fn check_loaded(&self) -> Result<()> {
+        self.config.validate()?;
+        let ProblemShape {
+            steps,
+            state_dim,
+            omega_dim,
+        } = self.shape;
+        if steps == 0 || state_dim == 0 || omega_dim == 0 {
+            return Err(LearnerError::InvalidConfig {
+                field: "problem shape",
+                value: format!("{:?}", self.shape),
+                expected: "steps, state_dim and omega_dim all at least 1",
+            });
+        }
+        expect_len("step policies (K)", steps, self.policies.len())?;
+        for policy in &self.policies {
+            policy.check_loaded(self.config.options, state_dim, omega_dim)?;
+        }
+        expect_len("exploration scale", omega_dim, self.omega_scale.len())?;
+        crate::error::expect_finite("exploration scale", self.omega_scale.as_slice())?;
+        for sample in self.window.iter().flatten().chain(&self.batch) {
+            sample.validate(&self.shape, self.config.options)?;
+        }
+        Ok(())
+    }
+
     /// The problem sizes.
     pub fn shape(&self) -> &ProblemShape {
         &self.shape

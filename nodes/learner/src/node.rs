@@ -775,12 +775,11 @@ fn load(path: &Path, config: &NodeConfig, fresh: &Policy) -> Result<State, NodeE
         )
         .into());
     }
-    body.state
-        .policy
-        .kind()
-        .2
-        .validate()
-        .map_err(|e| NodeError::from(checkpoint::corrupt(path, e)))?;
+    match &body.state.policy {
+        Policy::TimeIndexed(learner) => learner.check_loaded(),
+        Policy::Episodic(learner) => learner.check_loaded(),
+    }
+    .map_err(|e| NodeError::from(checkpoint::corrupt(path, e)))?;
     Ok(body.state)
 }
 

@@ -186,6 +186,30 @@ impl StepPolicy {
 }
 
 impl StepPolicy {
+    /// Checks a deserialised policy (from a checkpoint) against the learner's shape: `options`
+    /// options and gating components, gains `omega_dim x (1 + state_dim)`, finite throughout.
+    pub(crate) fn check_loaded(
+        &self,
+        options: usize,
+        state_dim: usize,
+        omega_dim: usize,
+    ) -> Result<()> {
+        expect_len("gating priors", options, self.gating.log_prior.len())?;
+        expect_len("gating components", options, self.gating.components.len())?;
+        crate::error::expect_finite("gating priors", &self.gating.log_prior)?;
+        for component in &self.gating.components {
+            component.check_loaded("gating component", state_dim)?;
+        }
+        expect_len("options", options, self.options.len())?;
+        for option in &self.options {
+            expect_len("option gain rows", omega_dim, option.gain.nrows())?;
+            expect_len("option gain columns", 1 + state_dim, option.gain.ncols())?;
+            crate::error::expect_finite("option gain", option.gain.as_slice())?;
+            option.noise.check_loaded("option noise", omega_dim)?;
+        }
+        Ok(())
+    }
+
     /// The gating's Gaussian N(s | mu_o, Sigma_o) of option `o`.
     pub fn gating_component(&self, o: usize) -> &Gaussian {
         &self.gating.components[o]

@@ -78,6 +78,20 @@ fn corrupt_and_incompatible_files_are_refused() {
     let err = Hireps::load_checkpoint(&edited).unwrap_err();
     assert!(err.to_string().contains("epsilon"), "{err}");
 
+    // More options than the policies hold (a fuzzed file made the next update index past them).
+    assert!(
+        text.contains("\"options\":4,"),
+        "the toy learner has 4 options"
+    );
+    std::fs::write(
+        &edited,
+        text.replacen("\"options\":4,", "\"options\":5,", 1),
+    )
+    .unwrap();
+    let err = Hireps::load_checkpoint(&edited).unwrap_err();
+    assert!(matches!(err, CheckpointError::Corrupt { .. }), "{err}");
+    assert!(err.to_string().contains("gating priors"), "{err}");
+
     let missing = file("missing.json");
     assert!(matches!(
         Hireps::load_checkpoint(&missing).unwrap_err(),
