@@ -175,13 +175,7 @@ impl Hireps {
         seed: u64,
     ) -> Result<Self> {
         config.validate()?;
-        if shape.steps == 0 || shape.state_dim == 0 || shape.omega_dim == 0 {
-            return Err(LearnerError::InvalidConfig {
-                field: "problem shape",
-                value: format!("{shape:?}"),
-                expected: "steps, state_dim and omega_dim all at least 1",
-            });
-        }
+        shape.validate()?;
         expect_len("initial mean", shape.omega_dim, initial.mean.len())?;
         expect_len("initial std", shape.omega_dim, initial.std.len())?;
         expect_finite("initial mean", &initial.mean)?;
@@ -236,18 +230,12 @@ impl Hireps {
     /// option count, so that nothing a file says can make it index out of bounds later.
     pub(crate) fn check_loaded(&self) -> Result<()> {
         self.config.validate()?;
+        self.shape.validate()?;
         let ProblemShape {
             steps,
             state_dim,
             omega_dim,
         } = self.shape;
-        if steps == 0 || state_dim == 0 || omega_dim == 0 {
-            return Err(LearnerError::InvalidConfig {
-                field: "problem shape",
-                value: format!("{:?}", self.shape),
-                expected: "steps, state_dim and omega_dim all at least 1",
-            });
-        }
         expect_len("step policies (K)", steps, self.policies.len())?;
         for policy in &self.policies {
             policy.check_loaded(self.config.options, state_dim, omega_dim)?;

@@ -30,6 +30,18 @@ pub struct EpisodeSample {
 }
 
 impl ProblemShape {
+    /// Checks that every size is at least 1.
+    pub fn validate(&self) -> Result<()> {
+        if self.steps == 0 || self.state_dim == 0 || self.omega_dim == 0 {
+            return Err(LearnerError::InvalidConfig {
+                field: "problem shape",
+                value: format!("{self:?}"),
+                expected: "steps, state_dim and omega_dim all at least 1",
+            });
+        }
+        Ok(())
+    }
+
     /// Checks a decision query: the step exists, the state has `state_dim` finite values.
     pub fn check_query(&self, step: usize, state: &[f64]) -> Result<()> {
         if step >= self.steps {
