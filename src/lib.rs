@@ -11,24 +11,6 @@ pub mod status;
 pub mod training;
 pub mod via_point;
 
-use serde::{Deserialize, Serialize};
-
-/// Which learner: one decision per primitive, or one for the whole episode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algorithm {
-    /// Time-indexed HiREPS: a decision before every primitive, from the state then.
-    TimeIndexed,
-    /// Episodic HiREPS: one decision for all primitives, from the initial state.
-    Episodic,
-}
-
-impl Algorithm {
-    /// The name used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Algorithm::TimeIndexed => "time-indexed",
-            Algorithm::Episodic => "episodic",
-        }
-    }
-}
+/// Which learner: `time-indexed`, `episodic` or `model-based` (one choice for the command
+/// line, the learner node and in-process training).
+pub use learner::Algorithm;

@@ -25,5 +25,7 @@ pub fn health_report(status: &LearnerStatus) -> HealthReport {
         xi: status.xi.clone(),
         reward_scale: f64::NAN,
         exploration: status.exploration.clone(),
+        // The model's health is not in LearnerStatus: the learner node logs it.
+        model: None,
     }
 }

@@ -94,7 +94,7 @@ impl ViaPointTask {
     /// Primitives per episode.
     fn primitives(&self) -> usize {
         match self.algorithm {
-            Algorithm::TimeIndexed => 2,
+            Algorithm::TimeIndexed | Algorithm::ModelBased => 2,
             Algorithm::Episodic => 1,
         }
     }

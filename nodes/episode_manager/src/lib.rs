@@ -8,7 +8,7 @@ pub mod remote;
 pub mod ros;
 
 use learner::{
-    Decision, EpisodeSample, Episodic, HealthReport, Hireps, LearnerError, ProblemShape,
+    Decision, EpisodeSample, Episodic, HealthReport, Hireps, Learner, LearnerError, ProblemShape,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -104,6 +104,17 @@ impl Policy for Episodic {
 
     fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
         Ok(Episodic::record(self, episode)?)
+    }
+}
+
+/// Any learner of the set ([`learner::Algorithm`]).
+impl Policy for Learner {
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
+        Ok(Learner::decide(self, k, state)?)
+    }
+
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        Ok(Learner::record(self, episode)?)
     }
 }
 

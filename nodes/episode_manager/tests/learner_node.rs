@@ -8,8 +8,8 @@ use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult};
 use learner::node::{Algorithm, Answer, LearnerNode, NodeConfig, NodeError};
 use learner::{
-    Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy,
-    ProblemShape,
+    Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy, Learner,
+    ModelConfig, ProblemShape,
 };
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -81,6 +81,12 @@ fn node_config(algorithm: Algorithm) -> NodeConfig {
             episodes_per_iteration: 6,
             reuse_iterations: 2,
             ..HirepsConfig::hockey()
+        },
+        model: ModelConfig {
+            virtual_episodes: 50,
+            data_episodes: 20,
+            hyperparameter_points: 20,
+            ..ModelConfig::default()
         },
         checkpoint_dir: String::new(),
     }
@@ -233,6 +239,35 @@ fn the_node_takes_the_decisions_of_the_in_process_run() {
     );
     assert_eq!(over_topics.invalid, in_process.invalid);
     assert_eq!(node.node.episodes_recorded(), EPISODES);
+}
+
+#[test]
+fn the_model_based_node_takes_the_decisions_of_the_in_process_run() {
+    let config = node_config(Algorithm::ModelBased);
+    let mut learner = Learner::new(
+        Algorithm::ModelBased,
+        &config.hireps,
+        &config.model,
+        SHAPE,
+        &config.initial_policy(),
+        config.seed,
+    )
+    .unwrap();
+    let in_process = train(&mut toy(), &mut learner, config.seed, EPISODES, |_, _| {}).unwrap();
+    let mut node = OverTopics::new(Algorithm::ModelBased);
+    let over_topics = train(&mut toy(), &mut node, config.seed, EPISODES, |_, _| {}).unwrap();
+    let (omegas, updates) = omegas_and_updates(&in_process.records);
+    assert_eq!(
+        omegas_and_updates(&over_topics.records),
+        (omegas, updates.clone())
+    );
+    // The node's updates are model-based ones (their reports equal the in-process ones).
+    assert!(
+        updates
+            .iter()
+            .all(|u| u.contains("model: Some(ModelHealth")),
+        "{updates:?}"
+    );
 }
 
 #[test]

@@ -109,6 +109,30 @@ impl Episodic {
         })
     }
 
+    /// The mean policy's decision for step `step`: at step 0 the inner learner's greedy
+    /// decision over all K primitives from s_1, kept in `episode_draw`; at step k its k-th
+    /// slice (touches no random generator, unlike [`Episodic::decide`]).
+    pub fn greedy(
+        &self,
+        step: usize,
+        state: &[f64],
+        episode_draw: &mut Option<Decision>,
+    ) -> Result<Decision> {
+        self.shape.check_query(step, state)?;
+        if step == 0 {
+            *episode_draw = Some(self.inner.greedy(0, state)?);
+        }
+        let drawn = episode_draw.as_ref().ok_or(LearnerError::OutOfOrder {
+            what: "episodic mean decision",
+            step,
+        })?;
+        let d = self.shape.omega_dim;
+        Ok(Decision {
+            option: drawn.option,
+            omega: drawn.omega[step * d..(step + 1) * d].to_vec(),
+        })
+    }
+
     /// Records a K-step episode as the one-step episode of the concatenated task: states s_1 and
     /// s_{K+1}, omega the concatenation, step reward the sum of the K step rewards (added in
     /// order, as the concatenated task does), the final reward as is.

@@ -84,6 +84,9 @@ pub struct HealthReport {
     /// deviation relative to the initial one, averaged over options by the gating prior (1 at
     /// the start; near 0 means the search has converged, prematurely if rewards are still low).
     pub exploration: Vec<f64>,
+    /// The learned transition model's health, for the model-based learner.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model: Option<crate::model_based::ModelHealth>,
 }
 
 impl HealthReport {
@@ -108,6 +111,7 @@ impl HealthReport {
             xi: vec![],
             reward_scale: f64::NAN,
             exploration: vec![],
+            model: None,
         }
     }
 }
@@ -287,6 +291,13 @@ impl Hireps {
     /// from the reuse window and the health report returned. A malformed or non-finite episode is
     /// refused with an error and not stored.
     pub fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>> {
+        Ok(self.collect(episode)?.map(|samples| self.update(&samples)))
+    }
+
+    /// Adds one finished episode to the batch; once the batch is full, moves it into the reuse
+    /// window and returns the window's samples, which the caller must update from (what
+    /// [`Hireps::record`] does; the model-based learner adds its virtual episodes first).
+    pub(crate) fn collect(&mut self, episode: EpisodeSample) -> Result<Option<Vec<EpisodeSample>>> {
         episode.validate(&self.shape, self.config.options)?;
         self.batch.push(episode);
         if self.batch.len() < self.config.episodes_per_iteration {
@@ -296,8 +307,7 @@ impl Hireps {
         while self.window.len() > self.config.reuse_iterations {
             self.window.pop_front();
         }
-        let samples: Vec<EpisodeSample> = self.window.iter().flatten().cloned().collect();
-        Ok(Some(self.update(&samples)))
+        Ok(Some(self.window.iter().flatten().cloned().collect()))
     }
 
     /// One HiREPS update from `samples`. Failures (too few samples, equal rewards, a failed or

@@ -31,6 +31,7 @@
 //! }
 //! ```
 
+mod algorithm;
 pub mod checkpoint;
 mod config;
 pub mod dual;
@@ -38,7 +39,9 @@ mod episodic;
 mod error;
 pub mod features;
 pub mod gaussian;
+pub mod gp;
 mod hireps;
+pub mod model_based;
 pub mod node;
 pub mod policy;
 #[cfg(feature = "ros")]
@@ -46,9 +49,11 @@ pub mod ros;
 mod sample;
 pub mod solver;
 
+pub use algorithm::{Algorithm, Learner};
 pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointError};
 pub use config::{HirepsConfig, KappaMode};
 pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
 pub use hireps::{Decision, HealthReport, Hireps, InitialPolicy};
+pub use model_based::{ModelBased, ModelConfig, ModelHealth, ZoneReward};
 pub use sample::{EpisodeSample, ProblemShape};

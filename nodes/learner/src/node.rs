@@ -30,10 +30,11 @@ use serde::{Deserialize, Deserializer, Serialize};
 use serde_json::Value;
 use thiserror::Error;
 
+pub use crate::Algorithm;
 use crate::checkpoint::{self, CheckpointError};
 use crate::{
-    Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy,
-    LearnerError, ProblemShape,
+    EpisodeSample, HealthReport, HirepsConfig, InitialPolicy, Learner, LearnerError, ModelConfig,
+    ProblemShape,
 };
 
 /// The node's parameter file, compiled in so that the node runs without one.
@@ -49,22 +50,11 @@ pub const NODE_CHECKPOINT_FORMAT: &str = "hockey-hireps/learner-node-checkpoint"
 /// The version this code writes and reads.
 pub const NODE_CHECKPOINT_VERSION: u32 = 1;
 
-/// Which learner the node runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum Algorithm {
-    /// Time-indexed HiREPS: one policy per strike (the paper's method).
-    #[default]
-    TimeIndexed,
-    /// Episodic HiREPS on the concatenated parameters of all strikes (the paper's baseline).
-    Episodic,
-}
-
 /// The node's parameters (`learner: ros__parameters:`; unknown keys are rejected).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeConfig {
-    /// `time-indexed` or `episodic`.
+    /// `time-indexed`, `episodic` or `model-based`.
     #[serde(default)]
     pub algorithm: Algorithm,
     /// Seed of the learner's random draws: the run seed of the in-process run to reproduce.
@@ -89,6 +79,9 @@ pub struct NodeConfig {
     /// HiREPS hyper-parameters; each missing key takes [`HirepsConfig::hockey`]'s value.
     #[serde(default = "HirepsConfig::hockey", deserialize_with = "hockey_defaults")]
     pub hireps: HirepsConfig,
+    /// The model-based learner's transition model (read with `algorithm: model-based` only).
+    #[serde(default)]
+    pub model: ModelConfig,
     /// Where to keep the checkpoint; empty for none.
     #[serde(default)]
     pub checkpoint_dir: String,
@@ -258,66 +251,11 @@ impl NodeError {
 /// How far ahead of the current episode a request may be (invalid episodes also count).
 pub const MAX_EPISODE_JUMP: u64 = 10_000;
 
-/// The learner inside the node.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-enum Policy {
-    TimeIndexed(Hireps),
-    Episodic(Episodic),
-}
-
-impl Policy {
-    fn new(config: &NodeConfig) -> crate::Result<Self> {
-        let (hireps, shape, initial) = (
-            config.hireps.clone(),
-            config.shape(),
-            config.initial_policy(),
-        );
-        Ok(match config.algorithm {
-            Algorithm::TimeIndexed => {
-                Self::TimeIndexed(Hireps::new(hireps, shape, &initial, config.seed)?)
-            }
-            Algorithm::Episodic => {
-                Self::Episodic(Episodic::new(hireps, shape, &initial, config.seed)?)
-            }
-        })
-    }
-
-    fn decide(&mut self, step: usize, state: &[f64]) -> crate::Result<Decision> {
-        match self {
-            Self::TimeIndexed(l) => l.decide(step, state),
-            Self::Episodic(l) => l.decide(step, state),
-        }
-    }
-
-    fn record(&mut self, episode: EpisodeSample) -> crate::Result<Option<HealthReport>> {
-        match self {
-            Self::TimeIndexed(l) => l.record(episode),
-            Self::Episodic(l) => l.record(episode),
-        }
-    }
-
-    /// What the learner was built for: algorithm, K-step shape, hyper-parameters.
-    fn kind(&self) -> (Algorithm, ProblemShape, &HirepsConfig) {
-        match self {
-            Self::TimeIndexed(l) => (Algorithm::TimeIndexed, *l.shape(), l.config()),
-            Self::Episodic(l) => (Algorithm::Episodic, *l.shape(), l.inner().config()),
-        }
-    }
-
-    fn iteration(&self) -> usize {
-        match self {
-            Self::TimeIndexed(l) => l.iteration(),
-            Self::Episodic(l) => l.inner().iteration(),
-        }
-    }
-}
-
 /// Everything a restarted node needs to continue the same run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct State {
-    policy: Policy,
+    policy: Learner,
     /// Indices of the recorded episodes.
     recorded: BTreeSet<u64>,
     /// Updates attempted so far.
@@ -385,7 +323,15 @@ impl LearnerNode {
     /// error (never silently replaced).
     pub fn new(config: NodeConfig) -> Result<Self, NodeError> {
         check_answers(&config)?;
-        let fresh = Policy::new(&config).map_err(|e| NodeError::Config(e.to_string()))?;
+        let fresh = Learner::new(
+            config.algorithm,
+            &config.hireps,
+            &config.model,
+            config.shape(),
+            &config.initial_policy(),
+            config.seed,
+        )
+        .map_err(|e| NodeError::Config(e.to_string()))?;
         let path = config.checkpoint_path();
         if let Some(path) = &path {
             if let Some(dir) = path.parent() {
@@ -758,7 +704,7 @@ fn check_answers(config: &NodeConfig) -> Result<(), NodeError> {
 /// Reads a node checkpoint and checks it belongs to this configuration: same parameters (but
 /// `checkpoint_dir`, which may move), and a learner of the algorithm, shape and hyper-parameters
 /// a fresh one (`fresh`) would have.
-fn load(path: &Path, config: &NodeConfig, fresh: &Policy) -> Result<State, NodeError> {
+fn load(path: &Path, config: &NodeConfig, fresh: &Learner) -> Result<State, NodeError> {
     let body: Body<NodeConfig, State> =
         checkpoint::load_document(path, NODE_CHECKPOINT_FORMAT, NODE_CHECKPOINT_VERSION)?;
     let differences = differences(&body.config, config);
@@ -768,18 +714,25 @@ fn load(path: &Path, config: &NodeConfig, fresh: &Policy) -> Result<State, NodeE
             differences: differences.join(", "),
         });
     }
-    if body.state.policy.kind() != fresh.kind() {
+    let kind = |l: &Learner| {
+        (
+            l.algorithm(),
+            l.shape(),
+            l.config().clone(),
+            l.model_config().cloned(),
+        )
+    };
+    if kind(&body.state.policy) != kind(fresh) {
         return Err(checkpoint::corrupt(
             path,
             "its learner does not match the parameters it was written with",
         )
         .into());
     }
-    match &body.state.policy {
-        Policy::TimeIndexed(learner) => learner.check_loaded(),
-        Policy::Episodic(learner) => learner.check_loaded(),
-    }
-    .map_err(|e| NodeError::from(checkpoint::corrupt(path, e)))?;
+    body.state
+        .policy
+        .check_loaded()
+        .map_err(|e| NodeError::from(checkpoint::corrupt(path, e)))?;
     Ok(body.state)
 }
 

@@ -1,0 +1,517 @@
+//! Model-based time-indexed HiREPS: the paper's learner with a learned transition model, the
+//! piece its Sec. III leaves to future work ("Learning the model P_ss'^omega is part of future
+//! work"), in the pattern of GPREPS (Kupcsik, Deisenroth, Peters, Neumann, AAAI 2013).
+//!
+//! Per decision step k a Gaussian process ([`crate::gp`]) models the change of state
+//! s_{k+1} - s_k and the step reward R_k given (s_k, omega_k), fitted to the most recent real
+//! episodes. At every update the learner imagines `virtual_episodes` episodes: s_1 drawn from the
+//! observed initial states, (o_k, omega_k) from the current policies, s_{k+1} and R_k sampled
+//! from the models' predictive distributions (so model uncertainty shows as outcome spread), the
+//! final reward from the known [`ZoneReward`]. The unchanged time-indexed update then runs on
+//! the real episodes of its reuse window (the anchor) plus the virtual ones.
+//!
+//! Guards against the policy exploiting model errors: a virtual episode is dropped when at any
+//! step the model's latent variance exceeds `max_latent_fraction` of its prior variance (a trust
+//! region on the model's support: far from data the GP reverts to its prior); the KL bound of
+//! the update limits how far one update moves; and the policies' samples, real and virtual,
+//! come from the same current policy, which is where the newest real data lies. The model's
+//! health is reported per update ([`ModelHealth`]): prediction error on the newest real batch
+//! by the model fitted without it, and the predictive spread there.
+
+use crate::config::HirepsConfig;
+use crate::error::{LearnerError, Result};
+use crate::gp::{GaussianProcess, Hyperparameters};
+use crate::hireps::{Decision, HealthReport, Hireps, InitialPolicy};
+use crate::policy::StepPolicy;
+use crate::sample::{EpisodeSample, ProblemShape};
+use nalgebra::DMatrix;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// A known final reward: the index (1, 2, ...) of the distance band of the state's first
+/// coordinates from `centre` (`edges` ascending), 0 outside every band. Robot hockey's zones.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZoneReward {
+    /// The point distances are measured from, in the state's first `centre.len()` coordinates.
+    pub centre: Vec<f64>,
+    /// Band borders, strictly increasing: band j (reward j) is `edges[j-1] <= d < edges[j]`.
+    pub edges: Vec<f64>,
+}
+
+impl ZoneReward {
+    /// The reward of a final state.
+    pub fn reward(&self, state: &[f64]) -> f64 {
+        let distance = state
+            .iter()
+            .zip(&self.centre)
+            .map(|(s, c)| (s - c) * (s - c))
+            .sum::<f64>()
+            .sqrt();
+        // Bands are [edges[j-1], edges[j]); partition_point counts the borders at or below d.
+        let passed = self.edges.partition_point(|edge| *edge <= distance);
+        if passed == 0 || passed == self.edges.len() {
+            0.0
+        } else {
+            passed as f64
+        }
+    }
+
+    fn validate(&self, state_dim: usize) -> Result<()> {
+        let bad = |value: String, expected| LearnerError::InvalidConfig {
+            field: "model.zone_reward",
+            value,
+            expected,
+        };
+        if self.centre.is_empty() || self.centre.len() > state_dim {
+            return Err(bad(
+                format!("centre {:?}", self.centre),
+                "1 to state_dim coordinates",
+            ));
+        }
+        crate::error::expect_finite("model.zone_reward.centre", &self.centre)?;
+        let increasing = self.edges.windows(2).all(|w| w[0] < w[1]);
+        if self.edges.len() < 2 || !increasing || self.edges.iter().any(|e| !e.is_finite()) {
+            return Err(bad(
+                format!("edges {:?}", self.edges),
+                "at least two finite, strictly increasing borders",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The model-based learner's own settings (the update's are the [`HirepsConfig`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModelConfig {
+    /// Virtual episodes imagined per update.
+    pub virtual_episodes: usize,
+    /// The models are fitted to this many most recent real episodes (a local model: the
+    /// policies move, and a GP's cost grows with the cube of its data).
+    pub data_episodes: usize,
+    /// The hyperparameters are learnt on this many most recent transitions per step.
+    pub hyperparameter_points: usize,
+    /// Solver iterations of the hyperparameter search per update (warm-started).
+    pub hyperparameter_iterations: usize,
+    /// A virtual episode is dropped when the latent variance at any of its steps exceeds this
+    /// fraction of the GP's prior variance (1 = no trust region).
+    pub max_latent_fraction: f64,
+    /// One model for all steps (the same physics before every strike) instead of one per step.
+    pub pool_steps: bool,
+    /// The known final reward of the task.
+    pub zone_reward: ZoneReward,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        Self {
+            virtual_episodes: 500,
+            data_episodes: 150,
+            hyperparameter_points: 150,
+            hyperparameter_iterations: 25,
+            max_latent_fraction: 0.9,
+            pool_steps: true,
+            zone_reward: ZoneReward {
+                centre: vec![0.0, 0.0],
+                edges: vec![1.4, 1.8, 2.2, 2.6],
+            },
+        }
+    }
+}
+
+impl ModelConfig {
+    /// Checks every value's range; the error names the key.
+    pub fn validate(&self, shape: &ProblemShape) -> Result<()> {
+        let bad = |field, value: String, expected| LearnerError::InvalidConfig {
+            field,
+            value,
+            expected,
+        };
+        if self.data_episodes < 10 {
+            return Err(bad(
+                "model.data_episodes",
+                self.data_episodes.to_string(),
+                "at least 10",
+            ));
+        }
+        if self.hyperparameter_points < 10 {
+            return Err(bad(
+                "model.hyperparameter_points",
+                self.hyperparameter_points.to_string(),
+                "at least 10",
+            ));
+        }
+        if !(self.max_latent_fraction > 0.0 && self.max_latent_fraction <= 1.0) {
+            return Err(bad(
+                "model.max_latent_fraction",
+                self.max_latent_fraction.to_string(),
+                "in (0, 1]",
+            ));
+        }
+        self.zone_reward.validate(shape.state_dim)
+    }
+}
+
+/// The transition model's health after one update (`updates.csv`: the `model_*` columns).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelHealth {
+    /// Per step: RMS error (state units, m for hockey) of the predicted s_{k+1} on the newest
+    /// real batch, by the model fitted without that batch (NaN at the first update).
+    pub heldout_state_rmse: Vec<f64>,
+    /// Per step: RMS error of the predicted step reward R_k on the same batch.
+    pub heldout_reward_rmse: Vec<f64>,
+    /// Per step: mean predictive standard deviation of s_{k+1} there (latent and noise).
+    pub predictive_std: Vec<f64>,
+    /// Virtual episodes given to the update.
+    pub virtual_episodes: usize,
+    /// Virtual episodes dropped by the trust region.
+    pub virtual_dropped: usize,
+    /// Mean return of the kept virtual episodes.
+    pub virtual_mean_reward: f64,
+    /// Real transitions per step the models were fitted to.
+    pub data_points: usize,
+    /// Why no virtual episode was imagined, if none was.
+    pub reason: Option<String>,
+}
+
+/// Time-indexed HiREPS with a learned transition model (see the module docs).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelBased {
+    learner: Hireps,
+    model: ModelConfig,
+    /// The most recent real episodes, oldest first.
+    data: VecDeque<EpisodeSample>,
+    /// The last hyperparameters of each step's model: the next search starts there.
+    hyperparameters: Vec<Hyperparameters>,
+    /// Draws the virtual episodes; apart from the decisions' generator, so that the real
+    /// episodes before the first update are those of the model-free learner.
+    rng: ChaCha8Rng,
+}
+
+/// Stream of the model's generator (the decisions use stream 0 of the same seed).
+const MODEL_STREAM: u64 = 1;
+
+impl ModelBased {
+    /// A fresh learner: [`Hireps::new`] plus the model's settings.
+    pub fn new(
+        config: HirepsConfig,
+        model: ModelConfig,
+        shape: ProblemShape,
+        initial: &InitialPolicy,
+        seed: u64,
+    ) -> Result<Self> {
+        model.validate(&shape)?;
+        let learner = Hireps::new(config, shape, initial, seed)?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(MODEL_STREAM);
+        Ok(Self {
+            hyperparameters: vec![
+                Hyperparameters::initial(shape.state_dim + shape.omega_dim);
+                shape.steps
+            ],
+            learner,
+            model,
+            data: VecDeque::new(),
+            rng,
+        })
+    }
+
+    /// The policies and the update.
+    pub fn inner(&self) -> &Hireps {
+        &self.learner
+    }
+
+    /// The model's settings.
+    pub fn model_config(&self) -> &ModelConfig {
+        &self.model
+    }
+
+    /// Samples (o, omega) for step `step` in `state` ([`Hireps::decide`]).
+    pub fn decide(&mut self, step: usize, state: &[f64]) -> Result<Decision> {
+        self.learner.decide(step, state)
+    }
+
+    /// Adds one real episode; after `episodes_per_iteration` of them the models are refitted,
+    /// virtual episodes imagined and the policy updated from real and virtual episodes.
+    pub fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>> {
+        let due = self.learner.collect(episode.clone())?;
+        self.data.push_back(episode);
+        while self.data.len() > self.model.data_episodes {
+            self.data.pop_front();
+        }
+        let Some(mut samples) = due else {
+            return Ok(None);
+        };
+        let newest = self.learner.config().episodes_per_iteration;
+        let health = match self.imagine(newest) {
+            Ok((virtual_episodes, health)) => {
+                samples.extend(virtual_episodes);
+                health
+            }
+            Err(e) => ModelHealth {
+                heldout_state_rmse: vec![],
+                heldout_reward_rmse: vec![],
+                predictive_std: vec![],
+                virtual_episodes: 0,
+                virtual_dropped: 0,
+                virtual_mean_reward: f64::NAN,
+                data_points: self.data.len(),
+                reason: Some(e.to_string()),
+            },
+        };
+        let mut report = self.learner.update(&samples);
+        report.model = Some(health);
+        Ok(Some(report))
+    }
+
+    /// Checks a deserialised learner: the inner learner, the model's settings, the stored
+    /// episodes and one set of hyperparameters per step, of the right sizes.
+    pub(crate) fn check_loaded(&self) -> Result<()> {
+        self.learner.check_loaded()?;
+        let shape = *self.learner.shape();
+        self.model.validate(&shape)?;
+        crate::error::expect_len(
+            "model hyperparameters (K)",
+            shape.steps,
+            self.hyperparameters.len(),
+        )?;
+        for h in &self.hyperparameters {
+            h.check(shape.state_dim + shape.omega_dim)?;
+        }
+        for sample in &self.data {
+            sample.validate(&shape, self.learner.config().options)?;
+        }
+        Ok(())
+    }
+
+    /// Fits the models and imagines the virtual episodes; `newest` real episodes are held out
+    /// once to measure the model's prediction error.
+    fn imagine(&mut self, newest: usize) -> Result<(Vec<EpisodeSample>, ModelHealth)> {
+        let shape = *self.learner.shape();
+        let data: Vec<&EpisodeSample> = self.data.iter().collect();
+        let old = data.len().saturating_sub(newest);
+        let mut health = ModelHealth {
+            heldout_state_rmse: Vec::with_capacity(shape.steps),
+            heldout_reward_rmse: Vec::with_capacity(shape.steps),
+            predictive_std: Vec::with_capacity(shape.steps),
+            virtual_episodes: 0,
+            virtual_dropped: 0,
+            virtual_mean_reward: f64::NAN,
+            data_points: data.len(),
+            reason: None,
+        };
+        // One model for all strikes when pooled (the same physics before every strike: the
+        // arm at its rest pose, the control puck at home), else one per step.
+        let groups: Vec<Vec<usize>> = if self.model.pool_steps {
+            vec![(0..shape.steps).collect()]
+        } else {
+            (0..shape.steps).map(|k| vec![k]).collect()
+        };
+        health.heldout_state_rmse = vec![f64::NAN; shape.steps];
+        health.heldout_reward_rmse = vec![f64::NAN; shape.steps];
+        health.predictive_std = vec![f64::NAN; shape.steps];
+        let mut step_models = vec![None; shape.steps];
+        for (g, steps) in groups.iter().enumerate() {
+            let per = steps.len();
+            let (inputs, targets) = transitions(&data, steps, shape);
+            // Hyperparameters and the held-out check on the episodes before the newest batch,
+            // when there are enough of them; the final model sees every episode.
+            let tuning_end = per * if old >= 10 { old } else { data.len() };
+            let tuning_start = tuning_end.saturating_sub(self.model.hyperparameter_points);
+            let hyper = GaussianProcess::optimise(
+                &inputs
+                    .columns(tuning_start, tuning_end - tuning_start)
+                    .into_owned(),
+                &targets
+                    .columns(tuning_start, tuning_end - tuning_start)
+                    .into_owned(),
+                &self.hyperparameters[g],
+                self.model.hyperparameter_iterations,
+            )?;
+            if old >= 10 {
+                let before = GaussianProcess::fit(
+                    &inputs.columns(0, per * old).into_owned(),
+                    &targets.columns(0, per * old).into_owned(),
+                    &hyper,
+                )?;
+                for &k in steps {
+                    let (new_inputs, new_targets) = transitions(&data[old..], &[k], shape);
+                    let (state_rmse, reward_rmse, spread) =
+                        heldout_errors(&before, &new_inputs, &new_targets, shape.state_dim)?;
+                    health.heldout_state_rmse[k] = state_rmse;
+                    health.heldout_reward_rmse[k] = reward_rmse;
+                    health.predictive_std[k] = spread;
+                }
+            }
+            let reward_range = targets
+                .row(shape.state_dim)
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                    (lo.min(*r), hi.max(*r))
+                });
+            let model = std::rc::Rc::new((
+                GaussianProcess::fit(&inputs, &targets, &hyper)?,
+                reward_range,
+            ));
+            for &k in steps {
+                step_models[k] = Some(std::rc::Rc::clone(&model));
+            }
+            self.hyperparameters[g] = hyper;
+        }
+        let models: Vec<std::rc::Rc<(GaussianProcess, (f64, f64))>> =
+            step_models.into_iter().flatten().collect();
+        let starts: Vec<Vec<f64>> = data.iter().map(|e| e.states[0].clone()).collect();
+        let episodes = self.roll_out(&starts, &models, shape)?;
+        let total = episodes.len();
+        let kept: Vec<EpisodeSample> = episodes
+            .into_iter()
+            .filter_map(|(episode, trusted)| trusted.then_some(episode))
+            .collect();
+        health.virtual_episodes = kept.len();
+        health.virtual_dropped = total - kept.len();
+        health.virtual_mean_reward =
+            kept.iter().map(EpisodeSample::total_reward).sum::<f64>() / kept.len().max(1) as f64;
+        Ok((kept, health))
+    }
+
+    /// Imagines the virtual episodes with the current policies; each comes with whether it
+    /// stayed inside the trust region at every step.
+    fn roll_out(
+        &mut self,
+        starts: &[Vec<f64>],
+        models: &[std::rc::Rc<(GaussianProcess, (f64, f64))>],
+        shape: ProblemShape,
+    ) -> Result<Vec<(EpisodeSample, bool)>> {
+        let m = self.model.virtual_episodes;
+        let policies: &[StepPolicy] = self.learner.policies();
+        let mut episodes: Vec<(EpisodeSample, bool)> = (0..m)
+            .map(|_| {
+                let start = starts[self.rng.random_range(0..starts.len())].clone();
+                let sample = EpisodeSample {
+                    states: vec![start],
+                    options: Vec::with_capacity(shape.steps),
+                    omegas: Vec::with_capacity(shape.steps),
+                    step_rewards: Vec::with_capacity(shape.steps),
+                    final_reward: 0.0,
+                };
+                (sample, true)
+            })
+            .collect();
+        for (k, step_model) in models.iter().enumerate() {
+            let (model, (reward_lo, reward_hi)) = step_model.as_ref();
+            let mut query = DMatrix::zeros(shape.state_dim + shape.omega_dim, m);
+            for (i, (episode, _)) in episodes.iter_mut().enumerate() {
+                let state = &episode.states[k];
+                let (option, omega) = policies[k].sample(state, &mut self.rng);
+                query
+                    .column_mut(i)
+                    .rows_mut(0, shape.state_dim)
+                    .copy_from_slice(state);
+                query
+                    .column_mut(i)
+                    .rows_mut(shape.state_dim, shape.omega_dim)
+                    .copy_from(&omega);
+                episode.options.push(option);
+                episode.omegas.push(omega.as_slice().to_vec());
+            }
+            let prediction = model.predict(&query)?;
+            let (signal, noise) = (model.signal_variance(), model.noise_variance());
+            for (i, (episode, trusted)) in episodes.iter_mut().enumerate() {
+                let fraction = prediction.latent_fraction[i];
+                *trusted &= fraction <= self.model.max_latent_fraction;
+                let mut draw = |row: usize| {
+                    let std = (fraction * signal[row] + noise[row]).sqrt();
+                    let z: f64 = self.rng.sample(StandardNormal);
+                    prediction.mean[(row, i)] + std * z
+                };
+                let next: Vec<f64> = (0..shape.state_dim)
+                    .map(|r| episode.states[k][r] + draw(r))
+                    .collect();
+                let reward = draw(shape.state_dim).clamp(*reward_lo, *reward_hi);
+                episode.states.push(next);
+                episode.step_rewards.push(reward);
+            }
+        }
+        for (episode, _) in &mut episodes {
+            episode.final_reward = self.model.zone_reward.reward(&episode.states[shape.steps]);
+        }
+        Ok(episodes)
+    }
+}
+
+/// The transitions of `steps` in `data`: inputs [s_k; omega_k] and targets
+/// [s_{k+1} - s_k; R_k], one column per episode and step, episode after episode (so the last
+/// columns are the newest).
+fn transitions(
+    data: &[&EpisodeSample],
+    steps: &[usize],
+    shape: ProblemShape,
+) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (ds, dw) = (shape.state_dim, shape.omega_dim);
+    let column = |c: usize| (data[c / steps.len()], steps[c % steps.len()]);
+    let n = data.len() * steps.len();
+    let inputs = DMatrix::from_fn(ds + dw, n, |r, c| {
+        let (e, k) = column(c);
+        if r < ds {
+            e.states[k][r]
+        } else {
+            e.omegas[k][r - ds]
+        }
+    });
+    let targets = DMatrix::from_fn(ds + 1, n, |r, c| {
+        let (e, k) = column(c);
+        if r < ds {
+            e.states[k + 1][r] - e.states[k][r]
+        } else {
+            e.step_rewards[k]
+        }
+    });
+    (inputs, targets)
+}
+
+/// RMS errors of the next state and of the reward at held-out points, and the mean predictive
+/// standard deviation of the next state there.
+fn heldout_errors(
+    model: &GaussianProcess,
+    inputs: &DMatrix<f64>,
+    targets: &DMatrix<f64>,
+    state_dim: usize,
+) -> Result<(f64, f64, f64)> {
+    let prediction = model.predict(inputs)?;
+    let n = inputs.ncols() as f64;
+    let (signal, noise) = (model.signal_variance(), model.noise_variance());
+    let mut state_sq = 0.0;
+    let mut reward_sq = 0.0;
+    let mut spread = 0.0;
+    for i in 0..inputs.ncols() {
+        let mut variance = 0.0;
+        for r in 0..state_dim {
+            state_sq += (prediction.mean[(r, i)] - targets[(r, i)]).powi(2);
+            variance += prediction.latent_fraction[i] * signal[r] + noise[r];
+        }
+        reward_sq += (prediction.mean[(state_dim, i)] - targets[(state_dim, i)]).powi(2);
+        spread += variance.sqrt();
+    }
+    Ok(((state_sq / n).sqrt(), (reward_sq / n).sqrt(), spread / n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zone_reward_counts_bands_and_gives_nothing_outside() {
+        let zones = ModelConfig::default().zone_reward;
+        assert_eq!(zones.reward(&[1.0, 0.0]), 0.0);
+        assert_eq!(zones.reward(&[1.4, 0.0]), 1.0);
+        assert_eq!(zones.reward(&[0.0, 2.0]), 2.0);
+        assert_eq!(zones.reward(&[2.2, 0.1]), 3.0);
+        assert_eq!(zones.reward(&[2.6, 0.0]), 0.0);
+        assert_eq!(zones.reward(&[5.0, 5.0]), 0.0);
+    }
+}
