@@ -25,5 +25,7 @@ episode_manager:
       strike_s: 30.0                # strike result after the primitive was sent
       state_s: 5.0                  # puck observation after a reset or strike
     startup_timeout_s: 60.0         # waiting for the reset service at start
+    target_start: random            # random: the simulator draws each start; fixed: always at
+    fixed_target_start_xy_m: [1.2, 0.0]  # ... this point [m] (the paper's real-robot setting)
     progress_file: ""               # JSON kept after every episode; a restart continues from it
     results_file: ""                # JSON lines of every valid episode result, kept as published

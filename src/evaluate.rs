@@ -1,6 +1,6 @@
 //! `hockey evaluate`: the simulator as a black box for any optimiser. One JSON object per input
 //! line, `{"seed": S, "omega": [...]}` with omega either 42 numbers or three arrays of 14; one
-//! JSON line out per input line. A bad line gets `{"line": n, "error": "..."}` and the stream
+//! JSON line out per input line; `"start": [x, y]` puts the target puck there instead. A bad line gets `{"line": n, "error": "..."}` and the stream
 //! goes on.
 
 use crate::hockey::{HockeyTask, OMEGA_LEN, STRIKES};
@@ -17,6 +17,10 @@ use std::io::{BufRead, Write};
 struct Request {
     /// Seeds the target puck's start.
     seed: u64,
+    /// Puts the target puck here instead of where the seed draws it (m): e.g. the held-out
+    /// starts of `hockey evaluate --print-heldout-starts`.
+    #[serde(default)]
+    start: Option<[f64; 2]>,
     /// 42 numbers, or 3 arrays of 14.
     omega: Omega,
 }
@@ -69,7 +73,11 @@ pub fn evaluate_line(task: &mut HockeyTask, line: &str) -> Result<Value, String>
     let request: Request = serde_json::from_str(line).map_err(|e| format!("bad request: {e}"))?;
     let strikes = request.omega.strikes()?;
     let mut rng = ChaCha8Rng::seed_from_u64(request.seed);
-    let start = task.world().sample_target_start(&mut rng);
+    let start = match request.start {
+        Some(start) if start.iter().all(|v| v.is_finite()) => start,
+        Some(start) => return Err(format!("start {start:?} is not finite")),
+        None => task.episode_start(&mut rng),
+    };
     task.start_episode(start);
     let mut strike_rewards = Vec::with_capacity(STRIKES);
     for (k, omega) in strikes.iter().enumerate() {

@@ -12,7 +12,7 @@ use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samp
 use episode_manager::{Task, Transition};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
-use learner::{InitialPolicy, ProblemShape};
+use learner::{InitialPolicy, ModelConfig, ProblemShape, ZoneReward};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -35,6 +35,27 @@ pub enum StateSource {
     GroundTruth,
     /// A simulated Kinect v1 frame of the resting pucks, read by the puck tracker.
     Depth,
+}
+
+/// Where the target puck starts each episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum TargetStart {
+    /// The configured mean plus N(0, std dev) per axis, drawn per episode (the paper's
+    /// simulation, Sec. IV-C).
+    #[default]
+    Random,
+    /// Always the configured mean: the paper's real-robot setting (Sec. IV-D).
+    Fixed,
+}
+
+impl TargetStart {
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            TargetStart::Random => "random",
+            TargetStart::Fixed => "fixed",
+        }
+    }
 }
 
 /// The depth path: a simulated Kinect and the tracker that reads its frames.
@@ -79,6 +100,8 @@ pub struct HockeyTask {
     physics_time: std::time::Duration,
     /// The depth camera and tracker when the state comes from depth images.
     depth: Option<DepthPath>,
+    /// Where episodes start.
+    target_start: TargetStart,
 }
 
 impl HockeyTask {
@@ -115,6 +138,7 @@ impl HockeyTask {
             strikes: Vec::with_capacity(STRIKES),
             physics_time: std::time::Duration::ZERO,
             depth: None,
+            target_start: TargetStart::Random,
         })
     }
 
@@ -157,6 +181,32 @@ impl HockeyTask {
             .visible()
             .map(|state| state.xy_m)
             .ok_or_else(|| "the target puck is not visible to the depth camera".to_string())
+    }
+
+    /// Where the following episodes start.
+    pub fn set_target_start(&mut self, target_start: TargetStart) {
+        self.target_start = target_start;
+    }
+
+    /// The target puck's start of an episode whose randomness comes from `rng`.
+    pub fn episode_start(&self, rng: &mut ChaCha8Rng) -> [f64; 2] {
+        match self.target_start {
+            TargetStart::Random => self.world.sample_target_start(rng),
+            TargetStart::Fixed => self.world.config().scene.target_start_mean_xy_m,
+        }
+    }
+
+    /// The model-based learner's settings for this world: its defaults, with the final reward
+    /// being this world's zones.
+    pub fn model_config(&self) -> ModelConfig {
+        let reward = &self.world.config().reward;
+        ModelConfig {
+            zone_reward: ZoneReward {
+                centre: reward.base_xy_m.to_vec(),
+                edges: reward.edges_m.clone(),
+            },
+            ..ModelConfig::default()
+        }
     }
 
     /// The demonstration's own omega: the natural starting point of a search.
@@ -277,7 +327,7 @@ impl Task for HockeyTask {
     }
 
     fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
-        let start = self.world.sample_target_start(rng);
+        let start = self.episode_start(rng);
         self.start_episode(start);
         if let Some(depth) = self.depth.as_mut() {
             depth.tracker.reset();

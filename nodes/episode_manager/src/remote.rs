@@ -287,6 +287,8 @@ struct Session<L> {
     target_in_play: bool,
     /// The last episode result published.
     last_published: Option<EpisodeResult>,
+    /// Where every episode's target puck starts, if not drawn by the world.
+    fixed_target_start: Option<[f64; 2]>,
 }
 
 /// Observations kept while waiting: at 30 Hz this is minutes of camera frames.
@@ -421,6 +423,7 @@ pub fn remote_pair<L: Link>(
         last_strike: None,
         target_in_play: true,
         last_published: None,
+        fixed_target_start: None,
     }));
     (
         RemoteWorld {
@@ -442,6 +445,12 @@ pub struct RemoteLearner<L> {
 }
 
 impl<L: Link> RemoteWorld<L> {
+    /// Every following episode starts with the target puck at `xy_m` instead of a position the
+    /// world draws (the paper's real-robot setting, `--target-start fixed`).
+    pub fn fix_target_start(&self, xy_m: [f64; 2]) {
+        self.session.borrow_mut().fixed_target_start = Some(xy_m);
+    }
+
     /// Publishes the result of an episode that failed, so that everyone (the recorder, the
     /// launcher) sees it; the learner ignores it.
     pub fn publish_invalid(&self, invalid: &InvalidEpisode) -> Result<(), String> {
@@ -494,10 +503,11 @@ impl<L: Link> Task for RemoteWorld<L> {
     fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
         let mut s = self.session.borrow_mut();
         s.reset_seed = rng.random();
+        let [x, y] = s.fixed_target_start.unwrap_or_default();
         let request = ResetPuckRequest {
-            sample: true,
-            x: 0.0,
-            y: 0.0,
+            sample: s.fixed_target_start.is_none(),
+            x,
+            y,
             seed: s.reset_seed,
             episode: s.episode,
         };

@@ -84,6 +84,13 @@ pub struct ManagerConfig {
     pub timeouts: Timeouts,
     /// How long to wait at start for the reset service and the learner (s).
     pub startup_timeout_s: f64,
+    /// Where the target puck starts: `random` (the world draws it from the reset's seed) or
+    /// `fixed` (always at `fixed_target_start_xy_m`: the paper's real-robot setting).
+    #[serde(default)]
+    pub target_start: TargetStartMode,
+    /// The start of every episode with `target_start: fixed` (m, world frame).
+    #[serde(default = "default_fixed_start")]
+    pub fixed_target_start_xy_m: [f64; 2],
     /// Where the run's progress is kept (JSON, replaced atomically after every episode); a
     /// restarted manager continues from it, the episode it interrupted counted invalid.
     /// Empty: not kept.
@@ -93,6 +100,21 @@ pub struct ManagerConfig {
     /// so that a launcher that was down meanwhile can still have them. Empty: not kept.
     #[serde(default)]
     pub results_file: String,
+}
+
+/// Where each episode's target puck starts (the `target_start` parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetStartMode {
+    /// Drawn by the world from the reset's seed.
+    #[default]
+    Random,
+    /// Always `fixed_target_start_xy_m`.
+    Fixed,
+}
+
+fn default_fixed_start() -> [f64; 2] {
+    [1.2, 0.0]
 }
 
 /// The progress file's content: the progress and the run it belongs to.
@@ -447,6 +469,9 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
         }
         let (mut world, mut policy) =
             remote_pair(link, shape, config.reward, config.referee, config.timeouts);
+        if config.target_start == TargetStartMode::Fixed {
+            world.fix_target_start(config.fixed_target_start_xy_m);
+        }
         policy.resume_after(progress.valid);
         if let Some(invalid) = &interrupted
             && let Err(e) = world.publish_invalid(invalid)
