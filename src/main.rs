@@ -4,12 +4,13 @@ use anyhow::{Context, Result, bail};
 use clap::{Parser, Subcommand};
 use episode_manager::EpisodeRecord;
 use hockey::Algorithm;
-use hockey::hockey::{HockeyTask, StateSource};
+use hockey::hockey::{HockeyTask, StateSource, TargetStart};
 use hockey::node_set;
 use hockey::report::{self, Curve, StrikePaths};
-use hockey::training::{self, TAIL_EPISODES, progress, tail_mean};
+use hockey::training::{self, RunSummary, TAIL_EPISODES, progress};
 use hockey::via_point::{ViaPointConfig, ViaPointTask};
-use learner::HirepsConfig;
+use indicatif::ProgressBar;
+use learner::{HirepsConfig, ModelConfig};
 use std::path::{Path, PathBuf};
 
 #[derive(Parser, Debug)]
@@ -82,9 +83,24 @@ struct RunArgs {
     /// Seeds per algorithm with --compare.
     #[arg(long, default_value_t = 5)]
     seeds: u64,
+    /// Algorithms of --compare, comma-separated (default: every algorithm the task has).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    algorithms: Vec<Algorithm>,
+    /// Runs at a time with --compare in process (default: the available cores); the results
+    /// are those of a sequential run.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// With --compare: a peer optimiser's budgets.csv (e.g. scripts/cmaes.py's) to put in the
+    /// same tables.
+    #[arg(long)]
+    peer: Option<PathBuf>,
     /// Learner configuration (JSON, keys of learner::HirepsConfig); unknown keys are an error.
     #[arg(long)]
     learner_config: Option<PathBuf>,
+    /// The model-based learner's model (JSON, keys of learner::ModelConfig; missing keys keep
+    /// their defaults, the zones are the world's unless given); unknown keys are an error.
+    #[arg(long)]
+    model_config: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -116,6 +132,10 @@ struct TrainArgs {
     /// Where the learner's state comes from.
     #[arg(long, value_enum, default_value = "ground-truth")]
     state_source: StateSource,
+    /// Where the target puck starts: drawn per episode (random), or always at its nominal start
+    /// (fixed, the paper's real-robot setting).
+    #[arg(long, value_enum, default_value = "random")]
+    target_start: TargetStart,
     /// Initial exploration of the goal positions (rad, per joint).
     #[arg(long, default_value_t = 0.05)]
     position_std: f64,
@@ -131,6 +151,14 @@ struct EvaluateArgs {
     /// Print the demonstration's own 14 parameters as a JSON array and exit.
     #[arg(long)]
     print_demonstration: bool,
+    /// Print the 100 held-out starts of `hockey train --compare`'s mean-policy evaluation as a
+    /// JSON array of [x, y] and exit (with --target-start fixed: the fixed start, 100 times).
+    #[arg(long)]
+    print_heldout_starts: bool,
+    /// Where the target puck starts: drawn from each request's seed (random), or always at its
+    /// nominal start (fixed).
+    #[arg(long, value_enum, default_value = "random")]
+    target_start: TargetStart,
 }
 
 #[derive(clap::Args, Debug)]
@@ -173,6 +201,20 @@ fn load_learner_config(path: Option<&Path>, default: HirepsConfig) -> Result<Hir
     Ok(config)
 }
 
+/// The model configuration of `path` (JSON), its missing keys taken from `default`.
+fn load_model_config(path: Option<&Path>, default: ModelConfig) -> Result<ModelConfig> {
+    let Some(path) = path else { return Ok(default) };
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let given: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let mut merged = serde_json::to_value(default)?;
+    if let serde_json::Value::Object(map) = &mut merged {
+        map.extend(given);
+    }
+    serde_json::from_value(merged).with_context(|| format!("reading {}", path.display()))
+}
+
 /// Writes episodes.csv, updates.csv and learning-curve.svg of one run into `dir`.
 fn write_run(
     dir: &Path,
@@ -189,31 +231,74 @@ fn write_run(
     report::plot_learning_curves(&dir.join("learning-curve.svg"), title, "reward", &[curve])
 }
 
-/// Runs one algorithm/seed, or with --compare all of them, via `run_one(algorithm, seed, dir)`.
+/// Runs one algorithm/seed, or with --compare all of `algorithms` over the seeds, via
+/// `run_one(algorithm, seed, dir, bar, evaluate)`; `evaluate` asks for the held-out evaluation
+/// of the mean policy at the budgets (--compare only). `parallel` says whether runs may share
+/// the machine (not over DDS: runs in one ROS domain would hear each other).
 fn run_or_compare(
     args: &RunArgs,
     out: &Path,
     task_name: &str,
-    mut run_one: impl FnMut(Algorithm, u64, &Path) -> Result<Vec<EpisodeRecord>>,
+    episodes: u64,
+    (algorithms, parallel): (&[Algorithm], bool),
+    run_one: impl Fn(Algorithm, u64, &Path, &ProgressBar, bool) -> Result<RunSummary> + Sync,
 ) -> Result<()> {
     if args.compare {
-        training::compare(out, task_name, args.seed, args.seeds, |algorithm, seed| {
-            run_one(
-                algorithm,
-                seed,
-                &out.join(algorithm.name()).join(format!("seed-{seed}")),
-            )
-        })?;
+        let algorithms = if args.algorithms.is_empty() {
+            algorithms
+        } else {
+            &args.algorithms
+        };
+        let cores = std::thread::available_parallelism().map_or(1, usize::from);
+        let jobs = if parallel {
+            args.jobs.unwrap_or(cores)
+        } else {
+            1
+        };
+        training::compare(
+            out,
+            task_name,
+            algorithms,
+            args.seed,
+            args.seeds,
+            episodes,
+            jobs,
+            args.peer.as_deref(),
+            |algorithm, seed, bar| {
+                let dir = out.join(algorithm.name()).join(format!("seed-{seed}"));
+                run_one(algorithm, seed, &dir, bar, true)
+            },
+        )?;
     } else {
-        let records = run_one(args.algorithm, args.seed, out)?;
+        let bar = progress(
+            episodes,
+            &format!("{task_name} {} seed {}", args.algorithm.name(), args.seed),
+        );
+        let summary = run_one(args.algorithm, args.seed, out, &bar, false)?;
+        let tail = &summary.rewards[summary.rewards.len().saturating_sub(TAIL_EPISODES)..];
         println!(
             "{task_name}, {}: mean reward of the last {TAIL_EPISODES} episodes {:.3}; wrote {}",
             args.algorithm.name(),
-            tail_mean(&records),
+            tail.iter().sum::<f64>() / tail.len().max(1) as f64,
             out.display()
         );
     }
     Ok(())
+}
+
+/// What a comparison keeps of a run.
+fn summary_of(
+    algorithm: Algorithm,
+    seed: u64,
+    records: &[EpisodeRecord],
+    heldout: Vec<(usize, Option<f64>)>,
+) -> RunSummary {
+    RunSummary {
+        label: algorithm.name().to_string(),
+        seed,
+        rewards: records.iter().map(|r| r.sample.total_reward()).collect(),
+        heldout,
+    }
 }
 
 /// The learner defaults for the via-point task.
@@ -229,23 +314,44 @@ fn via_point(args: &ViaPointArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
+    if args.run.algorithm == Algorithm::ModelBased {
+        bail!(
+            "--algorithm model-based is for hockey (its model predicts puck positions); use time-indexed or episodic"
+        );
+    }
     let config = load_learner_config(args.run.learner_config.as_deref(), via_point_learner())?;
-    run_or_compare(&args.run, &args.out, "via-point", |algorithm, seed, dir| {
+    let algorithms = [Algorithm::TimeIndexed, Algorithm::Episodic];
+    let run = |algorithm: Algorithm, seed: u64, dir: &Path, bar: &ProgressBar, evaluate: bool| {
         let mut task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
         let initial = task.initial_policy();
-        let bar = progress(args.episodes, &format!("{} seed {seed}", algorithm.name()));
         // The via-point task itself is episodic or not (see ViaPointTask::new).
-        let mut learner =
-            training::new_learner(&task, Algorithm::TimeIndexed, &config, &initial, seed)?;
+        let mut learner = training::new_learner(
+            &task,
+            Algorithm::TimeIndexed,
+            &config,
+            &ModelConfig::default(),
+            &initial,
+            seed,
+        )?;
+        let mut heldout_task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
+        let budgets = if evaluate {
+            training::budgets(args.episodes)
+        } else {
+            vec![]
+        };
+        let mut evaluated = training::Evaluated::new(&mut learner, budgets, |l| {
+            training::heldout_reward(&mut heldout_task, l)
+        });
         let records = training::learn(
             &mut task,
-            learner.as_mut(),
+            &mut evaluated,
             config.episodes_per_iteration,
             seed,
             args.episodes,
-            &bar,
+            bar,
             |_, _| {},
         )?;
+        let heldout = evaluated.heldout;
         write_run(
             dir,
             &format!("via-point, {}, seed {seed}", algorithm.name()),
@@ -253,8 +359,16 @@ fn via_point(args: &ViaPointArgs) -> Result<()> {
             &[],
             |_| vec![],
         )?;
-        Ok(records)
-    })
+        Ok(summary_of(algorithm, seed, &records, heldout))
+    };
+    run_or_compare(
+        &args.run,
+        &args.out,
+        "via-point",
+        args.episodes,
+        (&algorithms, true),
+        run,
+    )
 }
 
 /// The columns that hockey adds to episodes.csv.
@@ -279,22 +393,22 @@ fn hockey_columns(r: &EpisodeRecord) -> Vec<String> {
 }
 
 /// Trains hockey in process; the first, middle and last episodes get their puck paths drawn.
+#[allow(clippy::too_many_arguments)]
 fn train_hockey_run(
     args: &TrainArgs,
     algorithm: Algorithm,
     seed: u64,
     config: &HirepsConfig,
     dir: &Path,
-) -> Result<Vec<EpisodeRecord>> {
+    bar: &ProgressBar,
+    evaluate: bool,
+) -> Result<RunSummary> {
     let episodes = args.episodes;
     let mut task = HockeyTask::embedded()?;
+    task.set_target_start(args.target_start);
     if args.state_source == StateSource::Depth {
         task.use_depth_camera()?;
     }
-    let bar = progress(
-        episodes,
-        &format!("hockey {} seed {seed}", algorithm.name()),
-    );
     let picked = [0, episodes / 2, episodes.saturating_sub(1)];
     let mut pictures: Vec<(String, Vec<StrikePaths>)> = Vec::new();
     let mut keep = |inner: &HockeyTask, r: &EpisodeRecord| {
@@ -313,16 +427,29 @@ fn train_hockey_run(
     };
     let started = std::time::Instant::now();
     let initial = task.initial_policy(args.position_std, args.velocity_std);
-    let mut learner = training::new_learner(&task, algorithm, config, &initial, seed)?;
+    let model = load_model_config(args.run.model_config.as_deref(), task.model_config())?;
+    let mut learner = training::new_learner(&task, algorithm, config, &model, &initial, seed)?;
+    // The mean policy's held-out episodes run in a world of their own (ground truth).
+    let mut heldout_task = HockeyTask::embedded()?;
+    heldout_task.set_target_start(args.target_start);
+    let budgets = if evaluate {
+        training::budgets(episodes)
+    } else {
+        vec![]
+    };
+    let mut evaluated = training::Evaluated::new(&mut learner, budgets, |l| {
+        training::heldout_reward(&mut heldout_task, l)
+    });
     let records = training::learn(
         &mut task,
-        learner.as_mut(),
+        &mut evaluated,
         config.episodes_per_iteration,
         seed,
         episodes,
-        &bar,
+        bar,
         |t, r| keep(t, r),
     )?;
+    let heldout = evaluated.heldout;
     let (zones, physics) = (task.zones(), task.physics_time());
     let total = started.elapsed().as_secs_f64();
     let physics = physics.as_secs_f64();
@@ -339,7 +466,7 @@ fn train_hockey_run(
         hockey_columns,
     )?;
     report::plot_episodes_top_down(&dir.join("episodes-top-down.svg"), &zones, &pictures)?;
-    Ok(records)
+    Ok(summary_of(algorithm, seed, &records, heldout))
 }
 
 /// Ends the process with a node's exit code.
@@ -393,20 +520,25 @@ fn run_node(args: NodeArgs) -> std::process::ExitCode {
     }
 }
 
-/// `-p name:=value` for every key of a learner configuration, nested under `hireps.`.
-fn hireps_overrides(config: &HirepsConfig) -> Result<Vec<String>> {
-    let value = serde_json::to_value(config)?;
-    let Some(map) = value.as_object() else {
-        bail!("the learner configuration is not a JSON object");
-    };
-    let mut args = Vec::new();
-    for (key, value) in map {
-        let text = match value {
-            serde_json::Value::String(s) => s.clone(),
-            other => other.to_string(),
-        };
-        args.extend(["-p".to_owned(), format!("hireps.{key}:={text}")]);
+/// `-p prefix.name:=value` for every leaf of a configuration (nested keys joined by dots).
+fn parameter_overrides(prefix: &str, config: &impl serde::Serialize) -> Result<Vec<String>> {
+    fn walk(name: &str, value: &serde_json::Value, args: &mut Vec<String>) {
+        match value {
+            serde_json::Value::Object(map) => {
+                for (key, value) in map {
+                    walk(&format!("{name}.{key}"), value, args);
+                }
+            }
+            serde_json::Value::String(s) => args.extend(["-p".to_owned(), format!("{name}:={s}")]),
+            other => args.extend(["-p".to_owned(), format!("{name}:={other}")]),
+        }
     }
+    let value = serde_json::to_value(config)?;
+    if !value.is_object() {
+        bail!("the {prefix} configuration is not a JSON object");
+    }
+    let mut args = Vec::new();
+    walk(prefix, &value, &mut args);
     Ok(args)
 }
 
@@ -418,6 +550,7 @@ fn train_hockey_over_dds(
     seed: u64,
     config: &HirepsConfig,
     dir: &Path,
+    bar: &ProgressBar,
 ) -> Result<Vec<EpisodeRecord>> {
     let task = HockeyTask::embedded()?;
     let initial = task.initial_policy(args.position_std, args.velocity_std);
@@ -465,7 +598,11 @@ fn train_hockey_over_dds(
         )),
     ]
     .concat();
-    learner_rules.extend(hireps_overrides(config)?);
+    learner_rules.extend(parameter_overrides("hireps", config)?);
+    if algorithm == Algorithm::ModelBased {
+        let model = load_model_config(args.run.model_config.as_deref(), task.model_config())?;
+        learner_rules.extend(parameter_overrides("model", &model)?);
+    }
     let mut manager_rules = [
         p(format!("episodes:={}", args.episodes)),
         p(format!("seed:={seed}")),
@@ -480,6 +617,11 @@ fn train_hockey_over_dds(
         )),
     ]
     .concat();
+    if args.target_start == TargetStart::Fixed {
+        let [x, y] = task.world().config().scene.target_start_mean_xy_m;
+        manager_rules.extend(p("target_start:=fixed".into()));
+        manager_rules.extend(p(format!("fixed_target_start_xy_m:=[{x:?}, {y:?}]")));
+    }
     if !depth {
         for puck in ["target_puck", "control_puck"] {
             manager_rules.extend([
@@ -505,12 +647,8 @@ fn train_hockey_over_dds(
         resume: resuming,
         manager_results: state.join("episode_results.jsonl"),
     };
-    let bar = progress(
-        args.episodes,
-        &format!("hockey {} seed {seed} over DDS", algorithm.name()),
-    );
     let started = std::time::Instant::now();
-    let run = node_set::run(&plan, &bar, args.record.as_deref())?;
+    let run = node_set::run(&plan, bar, args.record.as_deref())?;
     bar.finish();
     let total = started.elapsed().as_secs_f64();
     println!(
@@ -596,17 +734,35 @@ fn train_run(args: &TrainArgs) -> Result<()> {
         bail!("--episodes must be at least 1");
     }
     let config = load_learner_config(args.run.learner_config.as_deref(), HirepsConfig::hockey())?;
-    run_or_compare(&args.run, &args.out, "hockey", |algorithm, seed, dir| {
-        if args.in_process {
-            train_hockey_run(args, algorithm, seed, &config, dir)
-        } else {
-            train_hockey_over_dds(args, algorithm, seed, &config, dir)
-        }
-    })
+    run_or_compare(
+        &args.run,
+        &args.out,
+        "hockey",
+        args.episodes,
+        (&Algorithm::ALL, args.in_process),
+        |algorithm, seed, dir, bar, evaluate| {
+            if args.in_process {
+                train_hockey_run(args, algorithm, seed, &config, dir, bar, evaluate)
+            } else {
+                let records = train_hockey_over_dds(args, algorithm, seed, &config, dir, bar)?;
+                Ok(summary_of(algorithm, seed, &records, vec![]))
+            }
+        },
+    )
 }
 
 fn evaluate(args: &EvaluateArgs) -> Result<()> {
     let mut task = HockeyTask::embedded()?;
+    task.set_target_start(args.target_start);
+    if args.print_heldout_starts {
+        let starts: Vec<[f64; 2]> = (0..training::HELDOUT_EPISODES)
+            .map(|i| {
+                task.episode_start(&mut episode_manager::episode_rng(training::HELDOUT_SEED, i))
+            })
+            .collect();
+        println!("{}", serde_json::to_string(&starts)?);
+        return Ok(());
+    }
     if args.print_demonstration {
         println!(
             "{}",

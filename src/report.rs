@@ -46,9 +46,19 @@ pub fn write_episodes_csv(
 
 /// Writes the learner's health report of every update, one row each.
 pub fn write_updates_csv(path: &Path, records: &[EpisodeRecord]) -> Result<()> {
+    // The model-based learner's runs get the model's health too; the others keep their columns.
+    let with_model = records
+        .iter()
+        .any(|r| r.update.as_ref().is_some_and(|h| h.model.is_some()));
     let mut out = String::from(
-        "iteration,episode,samples,applied,kl,entropy,effective_sample_size,exploration,feature_mismatch,dual_value,solver_evaluations,eta,xi,reason\n",
+        "iteration,episode,samples,applied,kl,entropy,effective_sample_size,exploration,feature_mismatch,dual_value,solver_evaluations,eta,xi,reason",
     );
+    if with_model {
+        out.push_str(
+            ",model_heldout_state_rmse,model_heldout_reward_rmse,model_predictive_std,virtual_episodes,virtual_dropped,virtual_mean_reward,model_reason",
+        );
+    }
+    out.push('\n');
     let join = |v: &[f64]| {
         v.iter()
             .map(|x| format!("{x:.5}"))
@@ -57,7 +67,7 @@ pub fn write_updates_csv(path: &Path, records: &[EpisodeRecord]) -> Result<()> {
     };
     for r in records {
         if let Some(h) = &r.update {
-            writeln!(
+            write!(
                 out,
                 "{},{},{},{},{},{},{},{},{:.3e},{:.6},{},{},{},\"{}\"",
                 h.iteration,
@@ -75,6 +85,22 @@ pub fn write_updates_csv(path: &Path, records: &[EpisodeRecord]) -> Result<()> {
                 join(&h.xi),
                 h.reason.clone().unwrap_or_default().replace('"', "'")
             )?;
+            if let (true, Some(m)) = (with_model, &h.model) {
+                write!(
+                    out,
+                    ",{},{},{},{},{},{:.5},\"{}\"",
+                    join(&m.heldout_state_rmse),
+                    join(&m.heldout_reward_rmse),
+                    join(&m.predictive_std),
+                    m.virtual_episodes,
+                    m.virtual_dropped,
+                    m.virtual_mean_reward,
+                    m.reason.clone().unwrap_or_default().replace('"', "'")
+                )?;
+            } else if with_model {
+                out.push_str(",,,,,,,");
+            }
+            out.push('\n');
         }
     }
     std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))

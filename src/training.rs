@@ -3,11 +3,14 @@
 
 use crate::Algorithm;
 use crate::report::{self, Curve, mean_std};
-use anyhow::{Context, Result};
-use episode_manager::{EpisodeRecord, Outcome, Policy, Task};
-use indicatif::{ProgressBar, ProgressStyle};
-use learner::{Episodic, Hireps, HirepsConfig, InitialPolicy};
+use anyhow::{Context, Result, bail};
+use episode_manager::{EpisodeError, EpisodeRecord, Outcome, Policy, Task};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use learner::{Decision, EpisodeSample, HealthReport};
+use learner::{HirepsConfig, InitialPolicy, Learner, ModelConfig};
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Episodes at the end of a run over which its final reward is averaged.
 pub const TAIL_EPISODES: usize = 100;
@@ -24,20 +27,24 @@ pub fn progress(total: u64, label: &str) -> ProgressBar {
     bar
 }
 
-/// A fresh learner for `task`: time-indexed HiREPS on its K steps, or the episodic baseline
-/// (one decision on the concatenated parameters), from the per-step `initial` policy.
+/// A fresh learner of `algorithm` for `task` from the per-step `initial` policy (the episodic
+/// baseline decides the concatenated parameters once; the model-based learner reads `model`).
 pub fn new_learner<T: Task>(
     task: &T,
-    algorithm: crate::Algorithm,
+    algorithm: Algorithm,
     config: &HirepsConfig,
+    model: &ModelConfig,
     initial: &InitialPolicy,
     seed: u64,
-) -> Result<Box<dyn Policy>> {
-    let (config, shape) = (config.clone(), task.shape());
-    Ok(match algorithm {
-        crate::Algorithm::TimeIndexed => Box::new(Hireps::new(config, shape, initial, seed)?),
-        crate::Algorithm::Episodic => Box::new(Episodic::new(config, shape, initial, seed)?),
-    })
+) -> Result<Learner> {
+    Ok(Learner::new(
+        algorithm,
+        config,
+        model,
+        task.shape(),
+        initial,
+        seed,
+    )?)
 }
 
 /// Trains `learner` on `task` with run seed `seed`; `inspect` sees the task after every valid
@@ -89,52 +96,322 @@ pub fn tail_mean(records: &[EpisodeRecord]) -> f64 {
     tail.iter().map(|r| r.sample.total_reward()).sum::<f64>() / tail.len().max(1) as f64
 }
 
-/// Runs both algorithms over `seeds` consecutive seeds from `first_seed` with `run`, writes
-/// `out/summary.csv` and `out/learning-curve.svg`, and prints a Markdown table.
+/// Budgets (valid episodes) at which `--compare` reports (those within the run, and its end).
+pub const BUDGETS: [usize; 4] = [300, 500, 1000, 1500];
+/// Held-out starts the mean policy is evaluated on at every budget.
+pub const HELDOUT_EPISODES: u64 = 100;
+/// Run seed of the held-out starts: the same for every run, algorithm and seed.
+pub const HELDOUT_SEED: u64 = 0x4845_4c44_4f55_54;
+
+/// The policy without exploration, as a [`Policy`] of the episode loop: what a learner has
+/// learnt, measured apart from the noise its exploration adds to the training reward.
+pub struct MeanPolicy<'a> {
+    learner: &'a Learner,
+    /// The episodic baseline's decision of the current episode.
+    episode_draw: Option<Decision>,
+}
+
+impl<'a> MeanPolicy<'a> {
+    /// The mean policy of `learner`.
+    pub fn new(learner: &'a Learner) -> Self {
+        Self {
+            learner,
+            episode_draw: None,
+        }
+    }
+}
+
+impl Policy for MeanPolicy<'_> {
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
+        Ok(self
+            .learner
+            .mean_decision(k, state, &mut self.episode_draw)?)
+    }
+
+    fn record(&mut self, _: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        Ok(None)
+    }
+}
+
+/// Mean return of `learner`'s mean policy on [`HELDOUT_EPISODES`] held-out episodes of `task`
+/// (their worlds drawn from [`HELDOUT_SEED`]); episodes that fail are left out, and `None`
+/// when all do.
+pub fn heldout_reward<T: Task>(task: &mut T, learner: &Learner) -> Option<f64> {
+    let mut policy = MeanPolicy::new(learner);
+    let returns: Vec<f64> = (0..HELDOUT_EPISODES)
+        .filter_map(|i| {
+            let mut rng = episode_manager::episode_rng(HELDOUT_SEED, i);
+            episode_manager::play_episode(task, &mut policy, &mut rng)
+                .ok()
+                .map(|e| e.total_reward())
+        })
+        .collect();
+    (!returns.is_empty()).then(|| returns.iter().sum::<f64>() / returns.len() as f64)
+}
+
+/// A learner that evaluates its mean policy whenever the number of recorded episodes reaches
+/// one of `budgets` (the evaluation runs on its own task and draws nothing from the learner,
+/// so the training run is the same with or without it).
+pub struct Evaluated<'a, E> {
+    learner: &'a mut Learner,
+    recorded: usize,
+    budgets: Vec<usize>,
+    evaluate: E,
+    /// (budget, mean-policy reward) so far.
+    pub heldout: Vec<(usize, Option<f64>)>,
+}
+
+impl<'a, E: FnMut(&Learner) -> Option<f64>> Evaluated<'a, E> {
+    /// Wraps `learner`; `evaluate` measures its mean policy at each of `budgets`.
+    pub fn new(learner: &'a mut Learner, budgets: Vec<usize>, evaluate: E) -> Self {
+        Self {
+            learner,
+            recorded: 0,
+            budgets,
+            evaluate,
+            heldout: Vec::new(),
+        }
+    }
+}
+
+impl<E: FnMut(&Learner) -> Option<f64>> Policy for Evaluated<'_, E> {
+    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
+        Ok(self.learner.decide(k, state)?)
+    }
+
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        let report = self.learner.record(episode)?;
+        self.recorded += 1;
+        if self.budgets.contains(&self.recorded) {
+            let reward = (self.evaluate)(self.learner);
+            self.heldout.push((self.recorded, reward));
+        }
+        Ok(report)
+    }
+}
+
+/// The budgets a run of `episodes` episodes reports at: [`BUDGETS`] within it, and its end.
+pub fn budgets(episodes: u64) -> Vec<usize> {
+    let end = episodes as usize;
+    let mut b: Vec<usize> = BUDGETS.iter().copied().filter(|b| *b < end).collect();
+    b.push(end);
+    b
+}
+
+/// What one run of a comparison produced.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    /// The algorithm's (or peer's) name.
+    pub label: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// Total reward of every valid episode, in order (the exploring policy's).
+    pub rewards: Vec<f64>,
+    /// (budget, mean-policy reward on the held-out starts), if measured.
+    pub heldout: Vec<(usize, Option<f64>)>,
+}
+
+impl RunSummary {
+    /// The exploring reward at `budget`: the mean of the [`TAIL_EPISODES`] episodes up to it.
+    pub fn exploring_reward(&self, budget: usize) -> Option<f64> {
+        let end = budget.min(self.rewards.len());
+        (end == budget).then(|| {
+            let tail = &self.rewards[end.saturating_sub(TAIL_EPISODES)..end];
+            tail.iter().sum::<f64>() / tail.len().max(1) as f64
+        })
+    }
+
+    /// The mean policy's held-out reward at `budget`, if it was measured there.
+    pub fn heldout_reward(&self, budget: usize) -> Option<f64> {
+        self.heldout
+            .iter()
+            .find(|(b, _)| *b == budget)
+            .and_then(|(_, r)| *r)
+    }
+}
+
+/// Reads the rows of a `budgets.csv` (`label,seed,budget,exploring_reward,mean_policy_reward`),
+/// e.g. a peer optimiser's written by `scripts/cmaes.py`, as summaries (rewards only at the
+/// budgets: enough for the tables, not for the curves).
+pub fn read_budget_rows(path: &Path) -> Result<Vec<(String, u64, usize, f64, Option<f64>)>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let at = || format!("{} line {}", path.display(), i + 1);
+        let fields: Vec<&str> = line.split(',').collect();
+        let [label, seed, budget, exploring, mean_policy] = fields[..] else {
+            bail!("{}: expected 5 fields, found {}", at(), fields.len());
+        };
+        let number = |name: &str, text: &str| -> Result<f64> {
+            text.trim()
+                .parse::<f64>()
+                .with_context(|| format!("{}: {name} {text:?} is not a number", at()))
+        };
+        rows.push((
+            label.to_string(),
+            seed.trim()
+                .parse()
+                .with_context(|| format!("{}: seed {seed:?}", at()))?,
+            budget
+                .trim()
+                .parse()
+                .with_context(|| format!("{}: budget {budget:?}", at()))?,
+            number("exploring_reward", exploring)?,
+            if mean_policy.trim().is_empty() {
+                None
+            } else {
+                Some(number("mean_policy_reward", mean_policy)?)
+            },
+        ));
+    }
+    Ok(rows)
+}
+
+/// One cell of a comparison table: mean ± sd over seeds and the worst seed.
+fn cell(values: &[f64]) -> String {
+    if values.is_empty() {
+        return "–".into();
+    }
+    let (m, s) = mean_std(values);
+    let worst = values.iter().copied().fold(f64::INFINITY, f64::min);
+    format!("{m:.2} ± {s:.2} ({worst:.2})")
+}
+
+/// Runs every algorithm of `algorithms` over `seeds` consecutive seeds from `first_seed`, `jobs`
+/// runs at a time (each run is independent and seeded, so the results are those of a
+/// sequential run), and writes into `out`: `summary.csv` (`algorithm,seed,final_reward`: the
+/// last [`TAIL_EPISODES`] episodes), `budgets.csv` (per budget the exploring and the mean-policy
+/// reward), `learning-curve.svg` (mean ± sd band per algorithm) and `table.md`, which is also
+/// printed. `peer` rows (a `budgets.csv` of another optimiser) join the tables.
+#[allow(clippy::too_many_arguments)]
 pub fn compare(
     out: &Path,
     task_name: &str,
+    algorithms: &[Algorithm],
     first_seed: u64,
     seeds: u64,
-    mut run: impl FnMut(Algorithm, u64) -> Result<Vec<EpisodeRecord>>,
-) -> Result<Vec<(Algorithm, f64, f64)>> {
-    let mut summary = String::from("algorithm,seed,final_reward\n");
-    let mut curves = Vec::new();
-    let mut table = Vec::new();
-    for algorithm in [Algorithm::TimeIndexed, Algorithm::Episodic] {
-        let mut runs = Vec::new();
-        let mut finals = Vec::new();
-        for seed in first_seed..first_seed + seeds {
-            let records = run(algorithm, seed)?;
-            let f = tail_mean(&records);
-            summary.push_str(&format!("{},{seed},{f}\n", algorithm.name()));
-            finals.push(f);
-            runs.push(
-                records
-                    .iter()
-                    .map(|r| r.sample.total_reward())
-                    .collect::<Vec<_>>(),
-            );
+    episodes: u64,
+    jobs: usize,
+    peer: Option<&Path>,
+    run: impl Fn(Algorithm, u64, &ProgressBar) -> Result<RunSummary> + Sync,
+) -> Result<Vec<RunSummary>> {
+    let work: Vec<(Algorithm, u64)> = algorithms
+        .iter()
+        .flat_map(|a| (first_seed..first_seed + seeds).map(move |s| (*a, s)))
+        .collect();
+    let bars = MultiProgress::new();
+    let next = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Result<RunSummary>>>> =
+        Mutex::new((0..work.len()).map(|_| None).collect());
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.clamp(1, work.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::SeqCst);
+                    let Some(&(algorithm, seed)) = work.get(i) else {
+                        break;
+                    };
+                    let bar = bars.add(progress(
+                        episodes,
+                        &format!("{task_name} {} seed {seed}", algorithm.name()),
+                    ));
+                    let result = run(algorithm, seed, &bar);
+                    bars.remove(&bar);
+                    results.lock().expect("a run panicked")[i] = Some(result);
+                }
+            });
         }
-        curves.push(Curve::from_runs(algorithm.name(), &runs, 50));
-        let (m, s) = mean_std(&finals);
-        table.push((algorithm, m, s));
-    }
+    });
+    let summaries: Vec<RunSummary> = results
+        .into_inner()
+        .expect("a run panicked")
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|| Err(anyhow::anyhow!("a run did not finish"))))
+        .collect::<Result<_>>()?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let budgets = budgets(episodes);
+    let mut summary = String::from("algorithm,seed,final_reward\n");
+    let mut rows = String::from("algorithm,seed,budget,exploring_reward,mean_policy_reward\n");
+    let mut table_rows: Vec<(String, u64, usize, f64, Option<f64>)> = Vec::new();
+    for s in &summaries {
+        let tail = &s.rewards[s.rewards.len().saturating_sub(TAIL_EPISODES)..];
+        let last = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
+        summary.push_str(&format!("{},{},{last}\n", s.label, s.seed));
+        for &b in &budgets {
+            let Some(exploring) = s.exploring_reward(b) else {
+                continue;
+            };
+            let heldout = s.heldout_reward(b);
+            let heldout_text = heldout.map(|h| h.to_string()).unwrap_or_default();
+            rows.push_str(&format!(
+                "{},{},{b},{exploring},{heldout_text}\n",
+                s.label, s.seed
+            ));
+            table_rows.push((s.label.clone(), s.seed, b, exploring, heldout));
+        }
+    }
+    if let Some(peer) = peer {
+        table_rows.extend(read_budget_rows(peer)?);
+    }
     std::fs::write(out.join("summary.csv"), summary)?;
+    std::fs::write(out.join("budgets.csv"), rows)?;
+    let mut labels: Vec<String> = Vec::new();
+    for (label, ..) in &table_rows {
+        if !labels.contains(label) {
+            labels.push(label.clone());
+        }
+    }
+    let curves: Vec<Curve> = labels
+        .iter()
+        .filter_map(|label| {
+            let runs: Vec<Vec<f64>> = summaries
+                .iter()
+                .filter(|s| &s.label == label)
+                .map(|s| s.rewards.clone())
+                .collect();
+            (!runs.is_empty()).then(|| Curve::from_runs(label, &runs, 50))
+        })
+        .collect();
     report::plot_learning_curves(
         &out.join("learning-curve.svg"),
-        &format!("{task_name}: mean and std over {seeds} seeds"),
+        &format!("{task_name}: exploring reward, mean ± sd over {seeds} seeds"),
         "reward",
         &curves,
     )?;
-    println!(
-        "| algorithm | mean reward of the last {TAIL_EPISODES} episodes (mean ± std over {seeds} seeds) |"
-    );
-    println!("|---|---|");
-    for (algorithm, m, s) in &table {
-        println!("| {} | {m:.3} ± {s:.3} |", algorithm.name());
+    let header: Vec<String> = budgets.iter().map(|b| format!("{b} episodes")).collect();
+    let mut table = String::new();
+    for (title, pick) in [
+        (
+            "exploring reward (the paper's measure: mean of the 100 episodes up to the budget)",
+            0,
+        ),
+        ("mean policy on 100 held-out starts (no exploration)", 1),
+    ] {
+        table.push_str(&format!(
+            "{task_name}, {title}; mean ± sd over seeds {first_seed}-{} (worst seed)\n\n",
+            first_seed + seeds - 1
+        ));
+        table.push_str(&format!("| algorithm | {} |\n", header.join(" | ")));
+        table.push_str(&format!("|---|{}\n", "---|".repeat(budgets.len())));
+        for label in &labels {
+            let cells: Vec<String> = budgets
+                .iter()
+                .map(|b| {
+                    let values: Vec<f64> = table_rows
+                        .iter()
+                        .filter(|r| &r.0 == label && r.2 == *b)
+                        .filter_map(|r| if pick == 0 { Some(r.3) } else { r.4 })
+                        .collect();
+                    cell(&values)
+                })
+                .collect();
+            table.push_str(&format!("| {label} | {} |\n", cells.join(" | ")));
+        }
+        table.push('\n');
     }
+    std::fs::write(out.join("table.md"), &table)?;
+    print!("{table}");
     println!("wrote {}", out.display());
-    Ok(table)
+    Ok(summaries)
 }

@@ -302,3 +302,165 @@ fn depth_state_source_sees_the_true_start_within_a_centimetre() {
         assert!(error < 0.01, "seen ({xb}, {yb}) vs true ({xa}, {ya})");
     }
 }
+
+#[test]
+fn fixed_target_start_puts_every_episode_at_the_nominal_start() {
+    let dir = tempdir("train-fixed");
+    train_with(
+        &dir,
+        &["--episodes", "20", "--target-start", "fixed", "--seed", "1"],
+    );
+    let episodes = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    let header: Vec<&str> = episodes.lines().next().unwrap().split(',').collect();
+    let (x, y) = (
+        header.iter().position(|c| *c == "target_start_x").unwrap(),
+        header.iter().position(|c| *c == "target_start_y").unwrap(),
+    );
+    for row in episodes.lines().skip(1) {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!((fields[x], fields[y]), ("1.2000", "0.0000"), "{row}");
+    }
+    let starts = hockey()
+        .args([
+            "evaluate",
+            "--print-heldout-starts",
+            "--target-start",
+            "fixed",
+        ])
+        .output()
+        .unwrap();
+    let starts: Vec<[f64; 2]> = serde_json::from_slice(&starts.stdout).unwrap();
+    assert_eq!(starts.len(), 100);
+    assert!(starts.iter().all(|s| *s == [1.2, 0.0]), "{starts:?}");
+}
+
+#[test]
+fn model_based_training_reports_its_model_in_updates_csv_and_repeats_bitwise() {
+    let (a, b) = (tempdir("train-mb-a"), tempdir("train-mb-b"));
+    for dir in [&a, &b] {
+        train(dir, "model-based", "100");
+    }
+    for file in ["episodes.csv", "updates.csv"] {
+        assert_eq!(
+            std::fs::read(a.join(file)).unwrap(),
+            std::fs::read(b.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    let updates = std::fs::read_to_string(a.join("updates.csv")).unwrap();
+    let header: Vec<&str> = updates.lines().next().unwrap().split(',').collect();
+    for column in [
+        "model_heldout_state_rmse",
+        "model_predictive_std",
+        "virtual_episodes",
+    ] {
+        assert!(header.contains(&column), "{column} missing from {header:?}");
+    }
+    let rows: Vec<&str> = updates.lines().skip(1).collect();
+    assert_eq!(rows.len(), 2, "{updates}");
+    // The second update has a held-out batch: finite errors, in metres.
+    let second: Vec<&str> = rows[1].split(',').collect();
+    let rmse = second[header
+        .iter()
+        .position(|c| *c == "model_heldout_state_rmse")
+        .unwrap()];
+    for v in rmse.split(';') {
+        let v: f64 = v.parse().unwrap();
+        assert!(v.is_finite() && (0.0..1.0).contains(&v), "{rmse}");
+    }
+    // A model-free run keeps its old columns.
+    let free = tempdir("train-free-columns");
+    train(&free, "time-indexed", "50");
+    let header = std::fs::read_to_string(free.join("updates.csv")).unwrap();
+    assert!(
+        !header.lines().next().unwrap().contains("model_"),
+        "{header}"
+    );
+}
+
+#[test]
+fn compare_reports_budgets_and_the_mean_policy_and_parallel_runs_equal_sequential_ones() {
+    let (parallel, sequential) = (tempdir("compare-par"), tempdir("compare-seq"));
+    for (dir, jobs) in [(&parallel, "2"), (&sequential, "1")] {
+        train_with(
+            dir,
+            &[
+                "--compare",
+                "--algorithms",
+                "time-indexed,episodic",
+                "--seeds",
+                "2",
+                "--episodes",
+                "100",
+                "--jobs",
+                jobs,
+            ],
+        );
+    }
+    for file in ["summary.csv", "budgets.csv", "table.md"] {
+        assert_eq!(
+            std::fs::read_to_string(parallel.join(file)).unwrap(),
+            std::fs::read_to_string(sequential.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    let rows = std::fs::read_to_string(parallel.join("budgets.csv")).unwrap();
+    let lines: Vec<&str> = rows.lines().collect();
+    assert_eq!(
+        lines[0],
+        "algorithm,seed,budget,exploring_reward,mean_policy_reward"
+    );
+    // Two algorithms, two seeds, one budget (the end: 100 < 300).
+    assert_eq!(lines.len(), 5, "{rows}");
+    for row in &lines[1..] {
+        let fields: Vec<&str> = row.split(',').collect();
+        assert_eq!(fields[2], "100");
+        let (exploring, mean_policy): (f64, f64) =
+            (fields[3].parse().unwrap(), fields[4].parse().unwrap());
+        assert!((-5.0..=3.0).contains(&exploring) && (-5.0..=3.0).contains(&mean_policy));
+    }
+    let table = std::fs::read_to_string(parallel.join("table.md")).unwrap();
+    assert!(
+        table.contains("mean policy on 100 held-out starts"),
+        "{table}"
+    );
+    assert!(table.contains("| time-indexed |") && table.contains("| episodic |"));
+    assert!(parallel.join("learning-curve.svg").is_file());
+    // A peer's budgets.csv joins the tables.
+    let peer = parallel.join("peer.csv");
+    std::fs::write(
+        &peer,
+        "label,seed,budget,exploring_reward,mean_policy_reward\ncma-es,0,100,0.25,0.5\ncma-es,1,100,0.75,\n",
+    )
+    .unwrap();
+    let with_peer = tempdir("compare-peer");
+    train_with(
+        &with_peer,
+        &[
+            "--compare",
+            "--algorithms",
+            "episodic",
+            "--seeds",
+            "1",
+            "--episodes",
+            "60",
+            "--peer",
+            peer.to_str().unwrap(),
+        ],
+    );
+    let table = std::fs::read_to_string(with_peer.join("table.md")).unwrap();
+    assert!(table.contains("| cma-es |"), "{table}");
+}
+
+#[test]
+fn evaluate_puts_the_puck_at_a_requested_start() {
+    let d = demonstration();
+    let input = format!(
+        "{}\n{}\n",
+        serde_json::json!({"seed": 4, "start": [1.3, 0.05], "omega": [d, d, d]}),
+        serde_json::json!({"seed": 4, "start": [1.3, f64::NAN], "omega": [d, d, d]}),
+    );
+    let answers = evaluate(&input.replace("null", "\"x\""));
+    assert_eq!(answers[0]["target_start"], serde_json::json!([1.3, 0.05]));
+    assert!(answers[1]["error"].is_string(), "{answers:?}");
+}
