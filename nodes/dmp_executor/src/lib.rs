@@ -108,6 +108,7 @@ pub mod node;
 pub mod planner;
 #[cfg(feature = "ros")]
 pub mod ros;
+mod tracking;
 mod trajectory;
 
 #[cfg(feature = "assets")]

@@ -1,7 +1,9 @@
 //! Joint limits as a decorator on trajectories: every trajectory is checked against position,
 //! velocity and acceleration limits before it may reach an arm, and either brought within them
-//! (slowed down uniformly, positions clamped) or rejected with the first violation named.
+//! (slowed down uniformly, positions clamped; where that is not enough, followed joint by joint
+//! under the limits) or rejected with the first violation named.
 
+use crate::msg::round_trip_times;
 use crate::{DmpError, Trajectory, check};
 use serde::{Deserialize, Serialize};
 
@@ -10,7 +12,12 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "snake_case")]
 pub enum LimitMode {
     /// Slow the whole trajectory down until velocities and accelerations fit, and clamp
-    /// positions into their range (that sample's velocity and acceleration become 0).
+    /// positions into their range (that sample's velocity and acceleration become 0). If the
+    /// result still breaks a limit, also with its times rounded to whole nanoseconds as a
+    /// message carries them (a clamped joint stopped dead between two samples, or a velocity
+    /// change at the acceleration limit made steeper by the rounding), the slowed-down motion
+    /// is instead followed joint by joint within all limits, braking in time for the position
+    /// limits, and brought to rest at its end.
     Clamp,
     /// Refuse it; the error names the joint, the sample and the limit.
     Reject,
@@ -36,7 +43,8 @@ pub struct JointLimits {
 pub struct LimitHit {
     /// The joint index.
     pub joint: usize,
-    /// "goal position", "goal velocity", "position", "velocity" or "acceleration".
+    /// "goal position", "goal velocity", "position", "velocity", "acceleration" or
+    /// "acceleration between samples".
     pub what: &'static str,
     /// The value before the limit was applied.
     pub value: f64,
@@ -58,12 +66,18 @@ pub struct LimitReport {
     pub position_clamps: Vec<LimitHit>,
     /// Goal positions and velocities clamped before the rollout (empty from `enforce` itself).
     pub clamped_goals: Vec<LimitHit>,
+    /// The limit that slowing down and clamping still broke, so that the motion was followed
+    /// joint by joint under the limits instead; `None` if it was not.
+    pub reshaped_for: Option<LimitHit>,
 }
 
 impl LimitReport {
     /// Whether anything was changed.
     pub fn changed(&self) -> bool {
-        self.time_scale > 1.0 || self.clamped_positions > 0 || !self.clamped_goals.is_empty()
+        self.time_scale > 1.0
+            || self.clamped_positions > 0
+            || !self.clamped_goals.is_empty()
+            || self.reshaped_for.is_some()
     }
 }
 
@@ -265,16 +279,49 @@ impl JointLimits {
             }
             Some(inside)
         })?;
-        Ok((
-            limited,
-            LimitReport {
-                time_scale: scale,
-                slowed_by,
-                clamped_positions,
-                position_clamps,
-                clamped_goals: Vec::new(),
-            },
-        ))
+        let report = LimitReport {
+            time_scale: scale,
+            slowed_by,
+            clamped_positions,
+            position_clamps,
+            clamped_goals: Vec::new(),
+            reshaped_for: None,
+        };
+        // Kept unless it breaks a limit, as planned or as sent; only then followed instead.
+        let Some(broken) = self.broken_as_sent(&limited)? else {
+            return Ok((limited, report));
+        };
+        let reference = trajectory.slowed_down(scale, |_, _| None)?;
+        let report = LimitReport {
+            reshaped_for: Some(broken),
+            ..report
+        };
+        Ok((self.track(&reference)?, report))
+    }
+
+    /// The first limit `trajectory` breaks, as planned or with its times rounded as a message
+    /// carries them. Times that do not fit a message are left to the sender to refuse.
+    fn broken_as_sent(&self, trajectory: &Trajectory) -> Result<Option<LimitHit>, DmpError> {
+        let first_hit = |t: &Trajectory| match self.check(t) {
+            Ok(()) => Ok(None),
+            Err(DmpError::LimitExceeded {
+                what,
+                joint,
+                value,
+                limit,
+                ..
+            }) => Ok(Some(LimitHit {
+                joint,
+                what,
+                value,
+                limit,
+            })),
+            Err(e) => Err(e),
+        };
+        match first_hit(trajectory)? {
+            Some(hit) => Ok(Some(hit)),
+            None => round_trip_times(trajectory.clone()).map_or(Ok(None), |sent| first_hit(&sent)),
+        }
     }
 }
 
@@ -330,14 +377,31 @@ mod tests {
             report.clamped_positions, 3,
             "1.1, 1.3 and 1.5 rad exceed 1.0"
         );
-        assert!((limited.duration() - 2.0).abs() < 1e-12);
-        // Where positions were clamped the velocity drops to 0 from one sample to the next: an
-        // acceleration the arm must not get, so the final check refuses such a trajectory.
-        let refused = limits().check(&limited).unwrap_err().to_string();
-        assert!(
-            refused.contains("acceleration between samples"),
-            "{refused}"
+        // Clamped, the velocity of joint 0 would drop to 0 from one sample to the next, an
+        // acceleration the arm must not get: the motion is followed within the limits instead.
+        let reshaped_for = report.reshaped_for.unwrap();
+        assert_eq!(
+            (reshaped_for.joint, reshaped_for.what),
+            (0, "acceleration between samples")
         );
+        let sent = round_trip_times(limited.clone()).unwrap();
+        limits().check(&limited).unwrap();
+        limits().check(&sent).unwrap();
+        assert_eq!(limited.final_velocity(), [0.0, 0.0]);
+        // Joint 0 braked to rest at its upper limit; joint 1 arrived where the reference ends.
+        let end = limited.final_position();
+        assert!(end[0] <= 1.0 && end[0] > 0.99, "{end:?}");
+        assert!((end[1] - 0.5).abs() < 1e-5, "{end:?}");
+    }
+
+    #[test]
+    fn a_trajectory_within_the_limits_is_kept_as_it_is() {
+        let slow = fast()
+            .slowed_down(4.0, |_, p| (p > 0.9).then_some(0.9))
+            .unwrap();
+        let (kept, report) = limits().enforce(&slow, LimitMode::Clamp).unwrap();
+        assert_eq!(kept, slow);
+        assert!(!report.changed(), "{report:?}");
     }
 
     #[test]

@@ -425,7 +425,7 @@ impl ExecutorNode {
         let hit = |h: &LimitHit| {
             let unit = match h.what {
                 "goal velocity" | "velocity" => "rad/s",
-                "acceleration" => "rad/s^2",
+                "acceleration" | "acceleration between samples" => "rad/s^2",
                 _ => "rad",
             };
             format!(
@@ -454,6 +454,12 @@ impl ExecutorNode {
                 .iter()
                 .map(|h| format!("clamped {}", hit(h))),
         );
+        if let Some(h) = &report.reshaped_for {
+            parts.push(format!(
+                "followed within the limits, as slowing down and clamping left {}",
+                hit(h)
+            ));
+        }
         parts.join("; ")
     }
 }

@@ -120,8 +120,10 @@ impl StrikePlanner {
 
     /// The strike of `omega` (goal positions, then goal velocities, joint order of the limits)
     /// from `start_positions` at rest: the goal clamped into the limits, the DMP rollout, a stop
-    /// segment, then the limits enforced per `mode` (clamp: slowed down and clamped; reject: an
-    /// error naming the first violation). The report lists every clamped goal value too.
+    /// segment, then the limits enforced per `mode` (clamp: slowed down and clamped, or followed
+    /// within the limits, so that every finite omega gives a strike within them also as sent;
+    /// reject: an error naming the first violation). The report lists every clamped goal value
+    /// too.
     pub fn plan(
         &self,
         start_positions: &[f64],
@@ -137,9 +139,6 @@ impl StrikePlanner {
                 .rollout(start_positions, &vec![0.0; n], &goal, &goal_velocity)?;
         rollout.append_stop(&self.stop_deceleration)?;
         let (limited, mut report) = self.limits.enforce(&rollout, mode)?;
-        // Clamping positions can still leave a trajectory the arm must not get (a velocity
-        // jump where a position was clamped): refused, in process as in the executor node.
-        self.limits.check(&limited)?;
         report.clamped_goals = clamped_goals;
         Ok((limited, report))
     }

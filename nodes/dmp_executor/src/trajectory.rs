@@ -116,6 +116,14 @@ impl Trajectory {
         Ok(Self::from_parts(n, times, samples))
     }
 
+    /// The longest time between two consecutive samples (s).
+    pub(crate) fn max_interval(&self) -> f64 {
+        self.times
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(0.0, f64::max)
+    }
+
     /// Number of joints.
     pub fn n_joints(&self) -> usize {
         self.n_joints
@@ -271,11 +279,7 @@ impl Trajectory {
         if stop_time == 0.0 {
             return Ok(());
         }
-        let dt = self
-            .times
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .fold(0.0, f64::max);
+        let dt = self.max_interval();
         let intervals = check::sample_count("stop segment", (stop_time / dt).ceil(), MAX_SAMPLES)?;
         let stop_time = intervals as f64 * dt;
         self.times.reserve(intervals);

@@ -2,6 +2,7 @@
 //! the old code, written out below as it was, gives bit-identical trajectories.
 #![cfg(feature = "assets")]
 
+use dmp_executor::msg::as_sent;
 use dmp_executor::{
     Demonstration, Dmp, DmpConfig, JointLimits, LimitMode, PlannerSettings, StrikePlanner,
     Trajectory,
@@ -91,9 +92,10 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
     /// Random goals (+-1.5 rad around the demonstration's, +-3 rad/s) and starts (+-0.3 rad
-    /// around the rest pose): the same bits as the old code, except where the old code let a
-    /// velocity change between two samples exceed the acceleration limit (a clamped position):
-    /// the planner now slows such a strike down further, or refuses it.
+    /// around the rest pose): the same bits as the old code. Where slowing down and clamping
+    /// leaves a limit broken (a clamped position, or the rounding to nanoseconds), `enforce`
+    /// follows the motion within the limits instead, on both sides alike; the result is within
+    /// the limits as sent.
     #[test]
     fn random_strikes_are_bit_identical(
         offsets in proptest::collection::vec(-1.5..1.5f64, 2 * JOINT_COUNT),
@@ -105,21 +107,9 @@ proptest! {
         let omega: Vec<f64> = demo.omega().iter().zip(&offsets).map(|(o, d)| o + 2.0 * d).collect();
         let rest: Vec<f64> = demo.start_positions().iter().zip(&start).map(|(r, d)| r + d).collect();
         let (expected, scale) = old.strike(&rest, &omega);
-        match planner.plan(&rest, &omega, LimitMode::Clamp) {
-            Ok((planned, report))
-                if report.slowed_by.is_some_and(|hit| hit.what == "acceleration between samples") =>
-            {
-                prop_assert!(report.time_scale > scale);
-                planner.limits().check(&planned).unwrap();
-            }
-            Ok((planned, report)) => {
-                prop_assert_eq!(bits(&planned), bits(&expected));
-                prop_assert_eq!(report.time_scale.to_bits(), scale.to_bits());
-            }
-            Err(e) => {
-                let text = e.to_string();
-                prop_assert!(text.contains("acceleration between samples"), "{}", text);
-            }
-        }
+        let (planned, report) = planner.plan(&rest, &omega, LimitMode::Clamp).unwrap();
+        prop_assert_eq!(bits(&planned), bits(&expected));
+        prop_assert_eq!(report.time_scale.to_bits(), scale.to_bits());
+        as_sent(planned, planner.limits()).unwrap();
     }
 }
