@@ -5,8 +5,9 @@
 # overrides single keys.
 dmp_executor:
   ros__parameters:
-    # clamp: slow the trajectory down and clamp positions into the limits; reject: refuse a
-    # trajectory that breaks one (status REJECTED, nothing sent).
+    # clamp: slow the trajectory down and clamp positions into the limits, or where that still
+    # breaks one, follow it joint by joint within them; reject: refuse a trajectory that breaks
+    # one (status REJECTED, nothing sent).
     limit_mode: clamp
     # Acceleration bound of every joint, rad/s^2.
     max_acceleration_rad_per_s2: 60.0

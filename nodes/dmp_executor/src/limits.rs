@@ -210,7 +210,9 @@ impl JointLimits {
         Ok(())
     }
 
-    /// Brings `trajectory` within the limits (or rejects it, per `mode`).
+    /// Brings `trajectory` within the limits (or rejects it, per `mode`). In clamp mode the
+    /// result keeps every limit [`check`](Self::check) tests also with its times rounded to
+    /// whole nanoseconds (`msg::as_sent`), unless a time does not fit a message at all.
     pub fn enforce(
         &self,
         trajectory: &Trajectory,
