@@ -5,8 +5,9 @@
 # The same seed and values as `hockey train --in-process` take the same decisions.
 learner:
   ros__parameters:
-    # time-indexed (one policy per strike, the paper's method) or episodic (one policy over
-    # the concatenated parameters of all strikes, the paper's baseline).
+    # time-indexed (one policy per strike, the paper's method), episodic (one policy over
+    # the concatenated parameters of all strikes, the paper's baseline) or model-based
+    # (time-indexed with a learned transition model: the `model` group below).
     algorithm: time-indexed
     # Seed of the learner's random draws (the run seed of the in-process run).
     seed: 0
@@ -44,6 +45,18 @@ learner:
       final_state_distribution: false
       max_solver_iterations: 500
       kl_tolerance: 0.1
+    # The model-based learner's transition model (learner::ModelConfig; read with
+    # algorithm: model-based only). Every key is optional.
+    model:
+      virtual_episodes: 150         # episodes imagined per update
+      data_episodes: 150            # the model is fitted to this many most recent real episodes
+      hyperparameter_points: 150    # transitions the GP hyperparameters are learnt on
+      hyperparameter_iterations: 25
+      max_latent_fraction: 0.9      # trust region: drop a virtual episode beyond it
+      pool_steps: true              # one model for all strikes (the same physics each time)
+      zone_reward:                  # the known final reward (the episode manager's zones)
+        centre: [0.0, 0.0]
+        edges: [1.4, 1.8, 2.2, 2.6]
     # Checkpoint directory ("" = none): the learner, its recorded episodes and the current
     # episode's answers, written after every change; a restarted node resumes from it.
     checkpoint_dir: ""

@@ -296,6 +296,8 @@ pub fn compare(
     peer: Option<&Path>,
     run: impl Fn(Algorithm, u64, &ProgressBar) -> Result<RunSummary> + Sync,
 ) -> Result<Vec<RunSummary>> {
+    // Read first: a missing or malformed peer file should stop the run before hours of work.
+    let peer_rows = peer.map(read_budget_rows).transpose()?.unwrap_or_default();
     let work: Vec<(Algorithm, u64)> = algorithms
         .iter()
         .flat_map(|a| (first_seed..first_seed + seeds).map(move |s| (*a, s)))
@@ -351,9 +353,7 @@ pub fn compare(
             table_rows.push((s.label.clone(), s.seed, b, exploring, heldout));
         }
     }
-    if let Some(peer) = peer {
-        table_rows.extend(read_budget_rows(peer)?);
-    }
+    table_rows.extend(peer_rows);
     std::fs::write(out.join("summary.csv"), summary)?;
     std::fs::write(out.join("budgets.csv"), rows)?;
     let mut labels: Vec<String> = Vec::new();

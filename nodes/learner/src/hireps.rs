@@ -143,6 +143,16 @@ impl fmt::Display for HealthReport {
             self.dual_value,
             self.solver_evaluations
         )?;
+        if let Some(m) = &self.model {
+            write!(
+                f,
+                " model: held-out rmse={} std={} virtual={}/{}",
+                list(&m.heldout_state_rmse),
+                list(&m.predictive_std),
+                m.virtual_episodes,
+                m.virtual_episodes + m.virtual_dropped
+            )?;
+        }
         if let Some(r) = &self.reason {
             write!(f, " ({r})")?;
         }

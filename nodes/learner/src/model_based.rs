@@ -109,7 +109,7 @@ pub struct ModelConfig {
 impl Default for ModelConfig {
     fn default() -> Self {
         Self {
-            virtual_episodes: 500,
+            virtual_episodes: 150,
             data_episodes: 150,
             hyperparameter_points: 150,
             hyperparameter_iterations: 25,

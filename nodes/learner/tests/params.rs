@@ -1,8 +1,8 @@
 //! params/learner.yaml (compiled into the node) parses into the node's configuration and agrees
 //! with the assets the rest of the system uses: the demonstration and the URDF.
 
-use learner::HirepsConfig;
 use learner::node::{Algorithm, DEFAULT_PARAMS, NodeConfig};
+use learner::{HirepsConfig, ModelConfig};
 use ros_common::{NodeParams, ParamFile, RosArgs};
 use simulator::kinematics::DEFAULT_STICK_LINK;
 use simulator::{Demonstration, RobotModel, assets};
@@ -30,7 +30,28 @@ fn params_file_matches_the_demonstration_and_the_urdf() -> anyhow::Result<()> {
     assert_eq!((config.steps, config.state_dim), (3, 2));
     assert_eq!(config.option_spread, 0.3);
     assert_eq!(config.hireps, HirepsConfig::hockey());
+    assert_eq!(config.model, ModelConfig::default());
     assert_eq!(config.checkpoint_dir, "");
+    Ok(())
+}
+
+/// The model group over -p, as the launcher passes a model-based run's settings.
+#[test]
+fn model_keys_are_read_and_checked() -> anyhow::Result<()> {
+    let config = config(&[
+        "--ros-args",
+        "-p",
+        "algorithm:=model-based",
+        "-p",
+        "model.virtual_episodes:=40",
+        "-p",
+        "model.zone_reward.edges:=[1.0, 2.0]",
+    ])?;
+    assert_eq!(config.algorithm, Algorithm::ModelBased);
+    assert_eq!(config.model.virtual_episodes, 40);
+    assert_eq!(config.model.zone_reward.edges, [1.0, 2.0]);
+    let e = config_error(&["--ros-args", "-p", "model.virtual_episode:=4"]);
+    assert!(e.contains("virtual_episode"), "{e}");
     Ok(())
 }
 
