@@ -63,8 +63,8 @@ pub use main_support::{TaskEnd, node_main, node_main_with_args, serve};
 pub use names::NameResolver;
 pub use network::{assert_loopback_only_network, network_interfaces};
 pub use node::{
-    MAX_DOMAIN_ID, RosNode, RosNodeBuilder, domain_id_from_env, message_type_name, parse_domain_id,
-    shutdown_signal,
+    MAX_DOMAIN_ID, RosNode, RosNodeBuilder, announce_type_hash, domain_id_from_env,
+    message_type_name, parse_domain_id, shutdown_signal,
 };
 pub use params::{NodeParams, ParamFile, ParamValue};
 /// The ros2-client crate this one is built on, for what [`RosNode`] does not wrap.

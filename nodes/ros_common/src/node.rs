@@ -81,6 +81,22 @@ pub fn message_type_name<M: RosMessage>() -> Result<MessageTypeName> {
     Ok(type_name)
 }
 
+/// Makes every reader and writer of `M` in this process announce `M`'s RIHS01 type hash in its
+/// DDS USER_DATA, as rmw_fastrtps and rmw_cyclonedds do since Iron (`typehash=RIHS01_<hex>;`,
+/// rmw_dds_common's encoding): without it `ros2 topic info -v` says "Topic type hash:
+/// INVALID" for the endpoint. Needs the patched rustdds of `vendor/`.
+pub fn announce_type_hash<M: RosMessage>() {
+    ros2_client::dds::rustdds::discovery::set_type_user_data(
+        M::DDS_TYPE,
+        type_hash_user_data(M::TYPE_HASH).as_bytes(),
+    );
+}
+
+/// The USER_DATA text that announces `type_hash`.
+fn type_hash_user_data(type_hash: &str) -> String {
+    format!("typehash={type_hash};")
+}
+
 fn dds_error(what: impl Into<String>, e: impl std::fmt::Display) -> Error {
     Error::Dds {
         what: what.into(),
@@ -205,6 +221,8 @@ impl RosNodeBuilder {
         let node_name = NodeName::new(names.namespace(), names.node_name())
             .map_err(|e| dds_error(format!("node name {fqn}"), e))?;
         let options = node_options(&params, self.args.rosout().unwrap_or(true));
+        // The spinner's own /clock reader (vendor/ros2-client) is a rosgraph_msgs/Clock reader.
+        announce_type_hash::<ClockMsg>();
         let mut node = context
             .new_node(node_name, options)
             .map_err(|e| dds_error(format!("node {fqn}"), e))?;
@@ -331,6 +349,7 @@ impl RosNode {
     fn topic<M: RosMessage>(&self, name: &str, qos: &QosProfile) -> Result<(Topic, String)> {
         let resolved = self.names.resolve_topic(name)?;
         let type_name = message_type_name::<M>()?;
+        announce_type_hash::<M>();
         let ros_name = Name::parse(&resolved).map_err(|e| Error::InvalidName {
             kind: "topic name",
             name: resolved.clone(),
@@ -442,6 +461,17 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("std_srvs::srv::dds_::Trigger_Request_"), "{e}");
+    }
+
+    /// rmw_dds_common's `encode_type_hash_for_user_data_qos`.
+    #[test]
+    fn the_type_hash_is_announced_as_rmw_dds_common_encodes_it() {
+        assert_eq!(
+            type_hash_user_data(PointStamped::TYPE_HASH),
+            format!("typehash={};", PointStamped::TYPE_HASH)
+        );
+        assert!(PointStamped::TYPE_HASH.starts_with("RIHS01_"));
+        assert_eq!(PointStamped::TYPE_HASH.len(), "RIHS01_".len() + 64);
     }
 
     #[test]
