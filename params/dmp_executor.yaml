@@ -22,3 +22,6 @@ dmp_executor:
     # Demonstration CSV (time_s and one column per joint); empty: the embedded
     # params/demonstration.csv.
     demonstration_file: ""
+    # The safety stop's latch (engaged stays engaged across restarts until {data: false});
+    # empty: $ROS_HOME/hockey_hireps/<node name>.safety_stop ($ROS_HOME defaults to ~/.ros).
+    safety_stop_file: ""

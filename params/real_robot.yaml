@@ -20,6 +20,7 @@ dmp_executor:
     rate_hz: 240.0
     robot_description_file: ""          # or the robot's own URDF (chain to hockey_stick)
     demonstration_file: ""              # or a demonstration recorded on this arm
+    safety_stop_file: runs/robot/dmp_executor.safety_stop   # a stop holds across restarts
 episode_manager:
   ros__parameters:
     episodes: 300                       # ~30 s per episode: 2.5 hours of robot time

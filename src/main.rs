@@ -491,7 +491,19 @@ fn train_hockey_over_dds(
     let plan = node_set::NodeSetPlan {
         args: [
             ("simulator", ros(&p(format!("publish_depth:={depth}")))),
-            ("dmp_executor", ros(&p("use_sim_time:=true".into()))),
+            (
+                "dmp_executor",
+                ros(&[
+                    p("use_sim_time:=true".into()),
+                    // The run's own latch: a stop engaged during it holds across executor
+                    // restarts, and a fresh run (which removes DIR/state) starts released.
+                    p(format!(
+                        "safety_stop_file:={}",
+                        absolute(&state.join("dmp_executor.safety_stop")).display()
+                    )),
+                ]
+                .concat()),
+            ),
             ("learner", ros(&learner_rules)),
             ("puck_tracker", ros(&p("use_sim_time:=true".into()))),
             ("episode_manager", ros(&manager_rules)),

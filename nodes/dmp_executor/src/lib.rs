@@ -108,6 +108,7 @@ pub mod node;
 pub mod planner;
 #[cfg(feature = "ros")]
 pub mod ros;
+pub mod safety;
 mod trajectory;
 
 #[cfg(feature = "assets")]
@@ -119,4 +120,5 @@ pub use error::DmpError;
 pub use imitation::{BoundaryConditions, Demonstration, Imitation};
 pub use limits::{JointLimits, LimitHit, LimitMode, LimitReport};
 pub use planner::{PlannerSettings, StrikePlanner, UrdfJointLimit};
+pub use safety::{LatchError, SafetyLatch};
 pub use trajectory::{Trajectory, TrajectoryPoint};

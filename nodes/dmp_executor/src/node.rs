@@ -33,7 +33,9 @@ use crate::{DmpError, LimitHit, LimitMode, LimitReport, PlannerSettings, StrikeP
 pub const PARAMETERS_TOPIC: &str = "/learner/primitive_parameters";
 /// Measured joint positions (sensor_data QoS).
 pub const JOINT_STATES_TOPIC: &str = "/joint_states";
-/// `std_msgs/Bool`: true halts the arm and refuses all parameters until false (commands QoS).
+/// `std_msgs/Bool`: true halts the arm and refuses all parameters until false
+/// (`ros_common::qos::safety_stop()`: best-effort, volatile, so that every writer matches;
+/// latched in a file, [`crate::safety`]).
 pub const SAFETY_STOP_TOPIC: &str = "~/safety_stop";
 /// The arm driver's trajectory topic (reliable(10)).
 pub const TRAJECTORY_TOPIC: &str = "/joint_trajectory_controller/joint_trajectory";
@@ -64,6 +66,9 @@ pub struct ExecutorParams {
     pub robot_description_file: String,
     /// Demonstration CSV; empty: the embedded `params/demonstration.csv`.
     pub demonstration_file: String,
+    /// The safety stop's latch file ([`crate::safety`]); empty: under the ROS home
+    /// (`$ROS_HOME`, else `~/.ros`), `hockey_hireps/<node name>.safety_stop`.
+    pub safety_stop_file: String,
 }
 
 impl Default for ExecutorParams {
@@ -77,6 +82,7 @@ impl Default for ExecutorParams {
             rate_hz: settings.rate_hz,
             robot_description_file: String::new(),
             demonstration_file: String::new(),
+            safety_stop_file: String::new(),
         }
     }
 }

@@ -6,7 +6,7 @@
 //! |---|---|---|
 //! | `/learner/primitive_parameters` (subscribed) | hockey_msgs/PrimitiveParameters | `commands()` |
 //! | `/joint_states` (subscribed) | sensor_msgs/JointState | `sensor_data()` |
-//! | `~/safety_stop` (subscribed) | std_msgs/Bool | `commands()` |
+//! | `~/safety_stop` (subscribed) | std_msgs/Bool | `safety_stop()` (every writer matches), latched in `safety_stop_file` |
 //! | `/joint_trajectory_controller/joint_trajectory` | trajectory_msgs/JointTrajectory | `reliable(10)` |
 //! | `~/status` | hockey_msgs/ExecutorStatus | `results()` |
 
@@ -22,6 +22,7 @@ use ros_common::ros2_client::Publisher;
 use ros_common::{RosNode, RosNodeBuilder, qos};
 use tokio::task::JoinHandle;
 
+use crate::SafetyLatch;
 use crate::msg::Bool;
 use crate::node::{
     ExecutorNode, ExecutorParams, JOINT_STATES_TOPIC, PARAMETERS_TOPIC, Response,
@@ -78,6 +79,25 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
     )?;
     let mut logic = ExecutorNode::from_texts(&params, &urdf, &demonstration)?;
     let fqn = node.fully_qualified_name();
+    let latch = SafetyLatch::from_parameter(
+        &params.safety_stop_file,
+        node.names().node_name(),
+        std::env::var_os("ROS_HOME"),
+        std::env::var_os("HOME"),
+    )?;
+    // Read before anything is subscribed: a stop engaged before a restart holds from the start.
+    let latched = latch.load().unwrap_or_else(|e| {
+        log::error!("{fqn}: {e}: the safety stop starts ENGAGED");
+        true
+    });
+    let initial_stop = latched.then(|| logic.on_safety_stop(true)).flatten();
+    if latched {
+        log::warn!(
+            "{fqn}: safety stop ENGAGED (latched in {}): publish {{data: false}} on {} to release",
+            latch.path().display(),
+            node.names().resolve_topic(SAFETY_STOP_TOPIC)?
+        );
+    }
     let names = node.names();
     log::info!(
         "{fqn}: {} + {} -> {} ({:?} limits, {} s strikes at {} Hz), status {}, safety stop {}",
@@ -94,7 +114,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
         node.create_subscription::<PrimitiveParameters>(PARAMETERS_TOPIC, &qos::commands())?;
     let joint_states =
         node.create_subscription::<JointState>(JOINT_STATES_TOPIC, &qos::sensor_data())?;
-    let safety = node.create_subscription::<Bool>(SAFETY_STOP_TOPIC, &qos::commands())?;
+    let safety = node.create_subscription::<Bool>(SAFETY_STOP_TOPIC, &qos::safety_stop())?;
     let arm = node.create_publisher::<JointTrajectory>(TRAJECTORY_TOPIC, &qos::reliable(10))?;
     let status = node.create_publisher::<ExecutorStatus>(STATUS_TOPIC, &qos::results())?;
     let clock = node.clock();
@@ -108,6 +128,9 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                 log::error!("{fqn}: publishing {TRAJECTORY_TOPIC}: {e:?}");
             }
         };
+        if let Some(stop) = initial_stop {
+            send(stop);
+        }
         // A command that came before any joint state, and until when it may wait for one.
         let mut held: Option<(PrimitiveParameters, tokio::time::Instant)> = None;
         let far_future = || tokio::time::Instant::now() + Duration::from_secs(3600);
@@ -117,14 +140,19 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                 biased;
                 stop = safety_stream.next() => match stop {
                     Some(Ok((Bool { data }, _))) => {
-                        if data != logic.safety_stop_engaged() {
+                        let changed = data != logic.safety_stop_engaged();
+                        // Halt first, then record: the arm must not wait for the disk.
+                        if let Some(stop) = logic.on_safety_stop(data) {
+                            send(stop);
+                        }
+                        if changed {
                             log::warn!(
                                 "{fqn}: safety stop {}",
                                 if data { "ENGAGED: arm stopped" } else { "released" }
                             );
-                        }
-                        if let Some(stop) = logic.on_safety_stop(data) {
-                            send(stop);
+                            if let Err(e) = latch.store(data) {
+                                log::error!("{fqn}: {e}: a restarted executor may not know it");
+                            }
                         }
                     }
                     Some(Err(e)) => log::warn!("{fqn}: reading {SAFETY_STOP_TOPIC}: {e:?}"),

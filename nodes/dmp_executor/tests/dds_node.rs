@@ -2,7 +2,8 @@
 //! another publishing `/joint_states` and `PrimitiveParameters`, receiving the JointTrajectory
 //! on the arm topic and the ExecutorStatus; then the latency from publishing parameters to
 //! receiving the trajectory over 200 messages (printed; `scripts/bench.sh` runs it in release
-//! with more), and the safety stop.
+//! with more), and the safety stop: engaged by a reliable transient-local writer, still engaged
+//! after the executor restarts (its latch file), released by a best-effort volatile writer.
 //!
 //! DDS discovery multicasts, so this test is `#[ignore]`d and refuses to run unless this
 //! process's network namespace has only `lo` (the project's network rule). Run it with
@@ -49,8 +50,27 @@ async fn next<M, E: std::fmt::Debug, I>(
 #[ignore = "opens DDS participants: run only in a loopback-only netns (see the file docs)"]
 async fn parameters_in_trajectory_and_status_out() -> anyhow::Result<()> {
     ros_common::assert_loopback_only_network();
-    let mut executor = dmp_executor::ros::builder()?.domain_id(DOMAIN).build()?;
-    let running = dmp_executor::ros::start(&mut executor)?;
+    let latch_dir = std::env::temp_dir().join(format!("dds_node-latch-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&latch_dir);
+    let latch = latch_dir.join("dmp_executor.safety_stop");
+    let executor_args = || {
+        ros_common::RosArgs::parse([
+            "test".to_owned(),
+            "--ros-args".to_owned(),
+            "-p".to_owned(),
+            format!("safety_stop_file:={}", latch.display()),
+        ])
+        .map(|(args, _)| args)
+    };
+    let start_executor = || -> anyhow::Result<_> {
+        let mut executor = dmp_executor::ros::builder()?
+            .args(executor_args()?)
+            .domain_id(DOMAIN)
+            .build()?;
+        let running = dmp_executor::ros::start(&mut executor)?;
+        Ok((executor, running))
+    };
+    let (executor, running) = start_executor()?;
 
     let mut peer = RosNode::builder("fake_arm_and_learner")
         .domain_id(DOMAIN)
@@ -177,13 +197,60 @@ async fn parameters_in_trajectory_and_status_out() -> anyhow::Result<()> {
         (status.status, status.reason.as_str()),
         (ExecutorStatus::STATUS_REJECTED, "safety stop engaged")
     );
+    assert_eq!(std::fs::read_to_string(&latch)?, "engaged\n");
+
+    // A restarted executor starts engaged: nobody re-sends the stop (the topic is volatile for
+    // it), the latch holds it.
+    running.abort();
+    let _ = running.await;
+    executor.shutdown().await;
+    let (executor, running) = start_executor()?;
+    let restarted = Instant::now();
+    let mut episode = 3;
+    let status = loop {
+        // Sent after the restart, so not stale; repeated until the new executor has matched.
+        parameters.publish(message(episode, 0))?;
+        episode += 1;
+        match next(&mut status_stream, "status after the restart").await {
+            Ok(status) if status.episode >= 3 => break status,
+            _ if restarted.elapsed() > Duration::from_secs(20) => {
+                bail!("no status from the restarted executor within 20 s")
+            }
+            _ => {}
+        }
+    };
+    assert_eq!(
+        (status.status, status.reason.as_str()),
+        (ExecutorStatus::STATUS_REJECTED, "safety stop engaged")
+    );
+
+    // Released by a best-effort volatile writer (the reader matches every writer); the next
+    // command runs again.
+    let release =
+        peer.create_publisher::<Bool>("/dmp_executor/safety_stop", &qos::sensor_data())?;
+    let released = Instant::now();
+    let accepted = loop {
+        release.publish(Bool { data: false })?;
+        parameters.publish(message(episode, 0))?;
+        episode += 1;
+        match next(&mut status_stream, "status after the release").await {
+            Ok(status) if status.status != ExecutorStatus::STATUS_REJECTED => break status,
+            _ if released.elapsed() > Duration::from_secs(20) => {
+                bail!("the executor did not take the release within 20 s")
+            }
+            _ => {}
+        }
+    };
+    assert_eq!(accepted.status, ExecutorStatus::STATUS_ACCEPTED);
+    assert_eq!(std::fs::read_to_string(&latch)?, "released\n");
 
     publishing.abort();
     let _ = publishing.await;
     running.abort();
     let _ = running.await;
-    drop((parameters, safety));
+    drop((parameters, safety, release));
     peer.shutdown().await;
     executor.shutdown().await;
+    std::fs::remove_dir_all(&latch_dir)?;
     Ok(())
 }

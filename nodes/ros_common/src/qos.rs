@@ -12,7 +12,8 @@
 //! | `depth/image_raw`, `depth/camera_info`, ground-truth puck poses | [`sensor_data()`] | high-rate streams: a late frame is worthless, so no retransmission; matches best-effort and reliable drivers |
 //! | puck state from the tracker | [`reliable`]`(10)` | the episode loop decides on it (at rest, zone): no sample may be dropped |
 //! | strike and episode results, learner and executor status | [`results()`] | like commands, but a burst must not overwrite a result the reader has not taken yet, and a late reader gets the recent history |
-//! | primitive parameters, decision requests, safety stop, node status | [`commands()`] | one message per decision; the first volatile sample after matching was seen lost with ros2-client (ros2-notes), transient-local re-sends the last one to a reader that matches late. Use it on both sides, and carry the step/episode index so a repeat is recognisable |
+//! | primitive parameters, decision requests, node status | [`commands()`] | one message per decision; the first volatile sample after matching was seen lost with ros2-client (ros2-notes), transient-local re-sends the last one to a reader that matches late. Use it on both sides, and carry the step/episode index so a repeat is recognisable |
+//! | the executor's safety stop (subscribed) | [`safety_stop()`] | must match whatever an e-stop node publishes with (volatile, as `ros2 topic pub` and most e-stop nodes do, or transient-local; reliable or best-effort): only a best-effort volatile reader matches all four. It stays engaged across restarts by a latch file, not by durability |
 
 use ros2_client::QosProfile;
 use ros2_client::qos::{Durability, History};
@@ -43,6 +44,13 @@ pub const fn results() -> QosProfile {
 
 /// The history depth of [`results()`].
 pub const RESULTS_DEPTH: usize = 100;
+
+/// Best-effort, volatile, keep-last 10: a reader that every writer matches, whatever its
+/// reliability and durability (a reliable writer still sends each sample once to it), for the
+/// safety stop. It gets no history: what must outlive a restart is kept by the node.
+pub const fn safety_stop() -> QosProfile {
+    QosProfile::subscription_default().history(History::KeepLast { depth: 10 })
+}
 
 /// Best-effort, volatile, keep-last 1: rclcpp's `ClockQoS`, for `/clock`.
 pub const fn clock() -> QosProfile {
@@ -77,6 +85,9 @@ mod tests {
         let h = results();
         assert_eq!(h.durability, Durability::TransientLocal);
         assert_eq!(h.history, History::KeepLast { depth: 100 });
+        let e = safety_stop();
+        assert_eq!(e.reliability, Reliability::BestEffort);
+        assert_eq!(e.durability, Durability::Volatile);
         let k = clock();
         assert_eq!(k.reliability, Reliability::BestEffort);
         assert_eq!(k.history, History::KeepLast { depth: 1 });
