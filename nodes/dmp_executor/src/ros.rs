@@ -235,8 +235,10 @@ fn answer(
                         answer.reason
                     );
                 }
+                // Routine with limit_mode clamp (most learned strikes are slowed down a
+                // little): per strike detail, on /dmp_executor/status too.
                 ExecutorStatus::STATUS_CLAMPED => {
-                    log::warn!(
+                    log::debug!(
                         "{fqn}: episode {episode} step {step} CLAMPED: {}",
                         answer.reason
                     );

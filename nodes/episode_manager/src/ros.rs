@@ -313,20 +313,28 @@ pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Resul
         .build()?;
     let fqn = node.fully_qualified_name();
     log::info!("{fqn}: running in domain {}", node.domain_id());
+    let mut tasks = Vec::new();
     let outcome = tokio::select! {
-        outcome = run(&mut node) => outcome,
+        outcome = run(&mut node, &mut tasks) => outcome,
         signal = ros_common::shutdown_signal() => {
             log::info!("{fqn}: {}, stopping", signal?);
             Ok(())
         }
     };
+    // The tasks own the subscriptions, which must be gone before the node leaves the graph (a
+    // reader dropped after its participant logs an error for each): also after Ctrl-C.
+    for task in tasks.drain(..) {
+        task.abort();
+        let _ = task.await;
+    }
     node.shutdown().await;
     outcome
 }
 
 /// Waits for the reset service, trains for `episodes` valid episodes over DDS, then returns.
-/// Invalid episodes are published with `valid: false`.
-pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
+/// Invalid episodes are published with `valid: false`. The tasks that read the subscriptions
+/// are put in `tasks`: abort and await them before shutting `node` down.
+pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow::Result<()> {
     let config: ManagerConfig = node.config()?;
     config.timeouts.validate().map_err(anyhow::Error::msg)?;
     config
@@ -338,7 +346,7 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
     }
     let fqn = node.fully_qualified_name();
     let (inbox_tx, inbox) = mpsc::unbounded_channel();
-    let mut tasks = vec![
+    tasks.extend([
         forward(
             // Best-effort: a reliable writer waits for every reliable reader's acknowledgements,
             // and a killed manager's reader lingers in discovery for its DDS lease (~50 s),
@@ -373,7 +381,7 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
             Inbound::Executor,
             node.names().resolve_topic(EXECUTOR_STATUS_TOPIC)?,
         ),
-    ];
+    ]);
     let reset = create_client::<ResetPuck>(node, RESET_SERVICE, &qos::reliable(10))?;
     // No wait for the server's match event here: it was seen to be missed (the wait then never
     // ends); the first reset instead retries for up to startup_timeout_s.
@@ -511,8 +519,5 @@ pub async fn run(node: &mut RosNode) -> anyhow::Result<()> {
     // datagram is repaired only after the next heartbeat, so stay a while (a launcher that has
     // everything stops the node sooner).
     tokio::time::sleep(LINGER).await;
-    for task in tasks.drain(..) {
-        task.abort();
-    }
     Ok(())
 }

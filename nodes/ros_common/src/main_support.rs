@@ -15,8 +15,9 @@ use crate::error::Error;
 use crate::node::{RosNode, RosNodeBuilder};
 
 /// A stderr logger in rcutils' console format (`[LEVEL] [unix time] [target]: message`). The
-/// DDS crates (RustDDS, ros2-client) are chatty at info, so below `--log-level debug` only their
-/// warnings and errors are shown.
+/// DDS crates (RustDDS, ros2-client) warn in normal operation (every message larger than a
+/// datagram, every service request of an rmw_fastrtps client), so below `--log-level debug`
+/// only their errors are shown.
 struct StderrLogger {
     /// Crate names whose messages are shown at the chosen level.
     ours: &'static [&'static str],
@@ -31,7 +32,7 @@ impl log::Log for StderrLogger {
         let level = if ours || log::max_level() >= log::LevelFilter::Debug {
             log::max_level()
         } else {
-            log::max_level().min(log::LevelFilter::Warn)
+            log::max_level().min(log::LevelFilter::Error)
         };
         metadata.level() <= level
     }

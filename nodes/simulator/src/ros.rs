@@ -182,7 +182,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                             }
                         };
                         if output.response.success {
-                            log::info!(
+                            log::debug!(
                                 "{fqn}: reset: target puck at ({:.3}, {:.3}) m, t = {} ns",
                                 output.response.position.x,
                                 output.response.position.y,
@@ -214,7 +214,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                             }
                         };
                         match &output.result {
-                            Ok(result) => log::info!(
+                            Ok(result) => log::debug!(
                                 "{fqn}: strike {}/{}: {:.3} s simulated, min gap {:.3} m, \
                                  target at ({:.3}, {:.3}) m",
                                 label.episode,
