@@ -26,88 +26,13 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-/// The five nodes of the set (docs/nodes.md).
-const NODES: [&str; 5] = [
-    "simulator",
-    "dmp_executor",
-    "learner",
-    "puck_tracker",
-    "episode_manager",
-];
-
-/// The URDF's arm joints, in order.
-fn urdf_joints() -> Vec<String> {
-    (1..=7).map(|i| format!("lwr_joint_{i}")).collect()
-}
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The interpreter of `scripts/python-env.sh` (made outside the namespace: it needs the network).
-fn python() -> PathBuf {
-    let python = root().join("target/pyenv/bin/python");
-    assert!(
-        python.exists(),
-        "{} missing: run scripts/python-env.sh (with the network, outside the test namespace)",
-        python.display()
-    );
-    python
-}
-
-fn log_dir(test: &str) -> PathBuf {
-    let dir = root().join("target/interop").join(test);
-    std::fs::create_dir_all(&dir).expect("log dir");
-    dir
-}
-
-/// `hockey node <name>`, or, with `HOCKEY_INTEROP_NODE_DIR=<dir>` set, the node's own binary
-/// `<dir>/<name>` (e.g. `target/debug`, built with `cargo build -p <name>`).
-fn node_command(name: &str) -> Command {
-    match std::env::var_os("HOCKEY_INTEROP_NODE_DIR") {
-        Some(dir) => Command::new(root().join(dir).join(name)),
-        None => {
-            let mut command = Command::new(env!("CARGO_BIN_EXE_hockey"));
-            command.arg("node").arg(name);
-            command
-        }
-    }
-}
-
-/// Child node processes, stopped with SIGINT (then SIGKILL) when dropped.
-struct NodeSet {
-    children: Vec<(String, Child)>,
-    log_dir: PathBuf,
-}
+mod common;
+use common::{NODES, NodeSet, log_dir, root};
 
 impl NodeSet {
-    fn new(log_dir: PathBuf) -> Self {
-        Self {
-            children: Vec::new(),
-            log_dir,
-        }
-    }
-
-    /// Starts `hockey node <name> --ros-args <ros_args>` in `domain`.
-    fn start(&mut self, name: &str, domain: u16, ros_args: &[&str]) {
-        let log_path = self.log_dir.join(format!("{name}.log"));
-        let log = File::create(&log_path).expect("node log");
-        let child = node_command(name)
-            .arg("--ros-args")
-            .args(ros_args)
-            .env("ROS_DOMAIN_ID", domain.to_string())
-            .env("RUST_LOG", "info")
-            .stdin(Stdio::null())
-            .stdout(log.try_clone().expect("log"))
-            .stderr(log)
-            .spawn()
-            .unwrap_or_else(|e| panic!("starting node {name}: {e}"));
-        self.children.push((name.to_owned(), child));
-    }
-
     /// The whole set, configured as `hockey train` does over DDS with ground-truth state
     /// (src/main.rs, `train_hockey_over_dds`); the episode manager asks for `episodes`.
-    fn start_all(&mut self, domain: u16, episodes: u64) {
+    pub fn start_all(&mut self, domain: u16, episodes: u64) {
         self.start("simulator", domain, &["-p", "publish_depth:=false"]);
         self.start("dmp_executor", domain, &["-p", "use_sim_time:=true"]);
         self.start(
@@ -132,42 +57,22 @@ impl NodeSet {
             ],
         );
     }
-
-    /// The nodes that have exited, with their exit status and the tail of their log.
-    fn dead(&mut self) -> Vec<String> {
-        let mut dead = Vec::new();
-        for (name, child) in &mut self.children {
-            if let Some(status) = child.try_wait().expect("try_wait") {
-                let log = std::fs::read_to_string(self.log_dir.join(format!("{name}.log")))
-                    .unwrap_or_default();
-                let tail: Vec<&str> = log.lines().rev().take(8).collect();
-                let tail: Vec<&str> = tail.into_iter().rev().collect();
-                dead.push(format!("{name} exited ({status}):\n{}", tail.join("\n")));
-            }
-        }
-        dead
-    }
 }
 
-impl Drop for NodeSet {
-    fn drop(&mut self) {
-        for (_, child) in &self.children {
-            let _ = Command::new("kill")
-                .args(["-INT", &child.id().to_string()])
-                .status();
-        }
-        let deadline = Instant::now() + Duration::from_secs(5);
-        for (_, child) in &mut self.children {
-            while Instant::now() < deadline {
-                if matches!(child.try_wait(), Ok(Some(_))) {
-                    break;
-                }
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            let _ = child.kill();
-            let _ = child.wait();
-        }
-    }
+/// The URDF's arm joints, in order.
+fn urdf_joints() -> Vec<String> {
+    (1..=7).map(|i| format!("lwr_joint_{i}")).collect()
+}
+
+/// The interpreter of `scripts/python-env.sh` (made outside the namespace: it needs the network).
+fn python() -> PathBuf {
+    let python = root().join("target/pyenv/bin/python");
+    assert!(
+        python.exists(),
+        "{} missing: run scripts/python-env.sh (with the network, outside the test namespace)",
+        python.display()
+    );
+    python
 }
 
 /// A running peer subcommand.

@@ -1,0 +1,101 @@
+//! What the DDS end-to-end tests share: the repository root, per-test log directories and the
+//! node set as child processes (`hockey node <name>`, stopped with SIGINT when dropped).
+
+use std::fs::File;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The five nodes of the set (docs/nodes.md), in the launcher's start order.
+pub use hockey::node_set::NODES;
+
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+pub fn log_dir(test: &str) -> PathBuf {
+    let dir = root().join("target/interop").join(test);
+    std::fs::create_dir_all(&dir).expect("log dir");
+    dir
+}
+
+/// `hockey node <name>`, or, with `HOCKEY_INTEROP_NODE_DIR=<dir>` set, the node's own binary
+/// `<dir>/<name>` (e.g. `target/debug`, built with `cargo build -p <name>`).
+pub fn node_command(name: &str) -> Command {
+    match std::env::var_os("HOCKEY_INTEROP_NODE_DIR") {
+        Some(dir) => Command::new(root().join(dir).join(name)),
+        None => {
+            let mut command = Command::new(env!("CARGO_BIN_EXE_hockey"));
+            command.arg("node").arg(name);
+            command
+        }
+    }
+}
+
+/// Child node processes, stopped with SIGINT (then SIGKILL) when dropped.
+pub struct NodeSet {
+    children: Vec<(String, Child)>,
+    log_dir: PathBuf,
+}
+
+impl NodeSet {
+    pub fn new(log_dir: PathBuf) -> Self {
+        Self {
+            children: Vec::new(),
+            log_dir,
+        }
+    }
+
+    /// Starts `hockey node <name> --ros-args <ros_args>` in `domain`.
+    pub fn start(&mut self, name: &str, domain: u16, ros_args: &[&str]) {
+        let log_path = self.log_dir.join(format!("{name}.log"));
+        let log = File::create(&log_path).expect("node log");
+        let child = node_command(name)
+            .arg("--ros-args")
+            .args(ros_args)
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .env("RUST_LOG", "info")
+            .stdin(Stdio::null())
+            .stdout(log.try_clone().expect("log"))
+            .stderr(log)
+            .spawn()
+            .unwrap_or_else(|e| panic!("starting node {name}: {e}"));
+        self.children.push((name.to_owned(), child));
+    }
+
+    /// The nodes that have exited, with their exit status and the tail of their log.
+    pub fn dead(&mut self) -> Vec<String> {
+        let mut dead = Vec::new();
+        for (name, child) in &mut self.children {
+            if let Some(status) = child.try_wait().expect("try_wait") {
+                let log = std::fs::read_to_string(self.log_dir.join(format!("{name}.log")))
+                    .unwrap_or_default();
+                let tail: Vec<&str> = log.lines().rev().take(8).collect();
+                let tail: Vec<&str> = tail.into_iter().rev().collect();
+                dead.push(format!("{name} exited ({status}):\n{}", tail.join("\n")));
+            }
+        }
+        dead
+    }
+}
+
+impl Drop for NodeSet {
+    fn drop(&mut self) {
+        for (_, child) in &self.children {
+            let _ = Command::new("kill")
+                .args(["-INT", &child.id().to_string()])
+                .status();
+        }
+        let deadline = Instant::now() + Duration::from_secs(5);
+        for (_, child) in &mut self.children {
+            while Instant::now() < deadline {
+                if matches!(child.try_wait(), Ok(Some(_))) {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
