@@ -9,6 +9,9 @@ cd "$(dirname "$0")/.."
 cargo build --workspace --all-targets
 HOCKEY_PYTHON="$(scripts/python-env.sh)"
 export HOCKEY_PYTHON
+# The real ROS 2 user environment of tests/ros2_cli.rs (rclpy, Fast DDS, ros2, ros2 launch) and
+# hockey_msgs built with colcon, both cached under target/ (remade when their inputs change).
+scripts/ros2-env.sh >/dev/null
 # Tests that open a DDS participant (or need the Python peers) are #[ignore]d so that a plain
 # `cargo test` never multicasts; here, inside the namespace, they run too.
 exec unshare --net sh -c '
