@@ -25,3 +25,13 @@ run() { # setting episodes seeds
 }
 run random 1500 "$seeds_random"
 run fixed 300 "$seeds_fixed"
+# The fixed-start budget is 6 updates at 50 episodes each; with 10 episodes per update (the
+# last 5 updates' episodes reused, so 50 in each update) it is 30.
+mkdir -p runs/compare/fixed-short-batches
+cat >runs/compare/fixed-short-batches/learner.json <<'JSON'
+{"options": 1, "episodes_per_iteration": 10, "reuse_iterations": 5, "feature_degree": 4,
+ "covariance_shrinkage": 0.3}
+JSON
+"$hockey" train --in-process --compare --seeds "$seeds_fixed" --episodes 300 --target-start fixed \
+  --algorithms time-indexed,model-based \
+  --learner-config runs/compare/fixed-short-batches/learner.json --out runs/compare/fixed-short-batches
