@@ -101,7 +101,7 @@ pub const BUDGETS: [usize; 4] = [300, 500, 1000, 1500];
 /// Held-out starts the mean policy is evaluated on at every budget.
 pub const HELDOUT_EPISODES: u64 = 100;
 /// Run seed of the held-out starts: the same for every run, algorithm and seed.
-pub const HELDOUT_SEED: u64 = 0x4845_4c44_4f55_54;
+pub const HELDOUT_SEED: u64 = 0x0048_454c_444f_5554;
 
 /// The policy without exploration, as a [`Policy`] of the episode loop: what a learner has
 /// learnt, measured apart from the noise its exploration adds to the training reward.
@@ -230,10 +230,25 @@ impl RunSummary {
     }
 }
 
+/// One row of `budgets.csv`: a run's rewards at one budget.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BudgetRow {
+    /// The algorithm's (or peer's) name.
+    pub label: String,
+    /// The run's seed.
+    pub seed: u64,
+    /// Valid episodes.
+    pub budget: usize,
+    /// Mean total reward of the 100 training episodes up to the budget.
+    pub exploring: f64,
+    /// The mean policy's reward on the held-out starts, if measured.
+    pub mean_policy: Option<f64>,
+}
+
 /// Reads the rows of a `budgets.csv` (`label,seed,budget,exploring_reward,mean_policy_reward`),
 /// e.g. a peer optimiser's written by `scripts/cmaes.py`, as summaries (rewards only at the
 /// budgets: enough for the tables, not for the curves).
-pub fn read_budget_rows(path: &Path) -> Result<Vec<(String, u64, usize, f64, Option<f64>)>> {
+pub fn read_budget_rows(path: &Path) -> Result<Vec<BudgetRow>> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
     let mut rows = Vec::new();
@@ -248,22 +263,23 @@ pub fn read_budget_rows(path: &Path) -> Result<Vec<(String, u64, usize, f64, Opt
                 .parse::<f64>()
                 .with_context(|| format!("{}: {name} {text:?} is not a number", at()))
         };
-        rows.push((
-            label.to_string(),
-            seed.trim()
+        rows.push(BudgetRow {
+            label: label.to_string(),
+            seed: seed
+                .trim()
                 .parse()
                 .with_context(|| format!("{}: seed {seed:?}", at()))?,
-            budget
+            budget: budget
                 .trim()
                 .parse()
                 .with_context(|| format!("{}: budget {budget:?}", at()))?,
-            number("exploring_reward", exploring)?,
-            if mean_policy.trim().is_empty() {
+            exploring: number("exploring_reward", exploring)?,
+            mean_policy: if mean_policy.trim().is_empty() {
                 None
             } else {
                 Some(number("mean_policy_reward", mean_policy)?)
             },
-        ));
+        });
     }
     Ok(rows)
 }
@@ -335,7 +351,7 @@ pub fn compare(
     let budgets = budgets(episodes);
     let mut summary = String::from("algorithm,seed,final_reward\n");
     let mut rows = String::from("algorithm,seed,budget,exploring_reward,mean_policy_reward\n");
-    let mut table_rows: Vec<(String, u64, usize, f64, Option<f64>)> = Vec::new();
+    let mut table_rows: Vec<BudgetRow> = Vec::new();
     for s in &summaries {
         let tail = &s.rewards[s.rewards.len().saturating_sub(TAIL_EPISODES)..];
         let last = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
@@ -350,16 +366,22 @@ pub fn compare(
                 "{},{},{b},{exploring},{heldout_text}\n",
                 s.label, s.seed
             ));
-            table_rows.push((s.label.clone(), s.seed, b, exploring, heldout));
+            table_rows.push(BudgetRow {
+                label: s.label.clone(),
+                seed: s.seed,
+                budget: b,
+                exploring,
+                mean_policy: heldout,
+            });
         }
     }
     table_rows.extend(peer_rows);
     std::fs::write(out.join("summary.csv"), summary)?;
     std::fs::write(out.join("budgets.csv"), rows)?;
     let mut labels: Vec<String> = Vec::new();
-    for (label, ..) in &table_rows {
-        if !labels.contains(label) {
-            labels.push(label.clone());
+    for row in &table_rows {
+        if !labels.contains(&row.label) {
+            labels.push(row.label.clone());
         }
     }
     let curves: Vec<Curve> = labels
@@ -400,8 +422,14 @@ pub fn compare(
                 .map(|b| {
                     let values: Vec<f64> = table_rows
                         .iter()
-                        .filter(|r| &r.0 == label && r.2 == *b)
-                        .filter_map(|r| if pick == 0 { Some(r.3) } else { r.4 })
+                        .filter(|r| &r.label == label && r.budget == *b)
+                        .filter_map(|r| {
+                            if pick == 0 {
+                                Some(r.exploring)
+                            } else {
+                                r.mean_policy
+                            }
+                        })
                         .collect();
                     cell(&values)
                 })

@@ -137,13 +137,7 @@ pub fn play_episode(
         step: usize::MAX,
         message,
     })?;
-    let mut sample = EpisodeSample {
-        states: Vec::with_capacity(shape.steps + 1),
-        options: Vec::with_capacity(shape.steps),
-        omegas: Vec::with_capacity(shape.steps),
-        step_rewards: Vec::with_capacity(shape.steps),
-        final_reward: 0.0,
-    };
+    let mut sample = EpisodeSample::with_capacity(shape.steps);
     for k in 0..shape.steps {
         let decision = policy.decide(k, &state)?;
         let transition = task

@@ -26,13 +26,7 @@ fn episode(learner: &mut Learner, rng: &mut ChaCha8Rng) -> EpisodeSample {
         1.2 + 0.1 * rng.sample::<f64, _>(StandardNormal),
         0.1 * rng.sample::<f64, _>(StandardNormal),
     ];
-    let mut e = EpisodeSample {
-        states: vec![],
-        options: vec![],
-        omegas: vec![],
-        step_rewards: vec![],
-        final_reward: 0.0,
-    };
+    let mut e = EpisodeSample::with_capacity(SHAPE.steps);
     for k in 0..SHAPE.steps {
         let d = learner.decide(k, &s).unwrap();
         let aim = d.omega[0] - 0.3 * s[1];

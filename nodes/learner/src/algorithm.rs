@@ -58,8 +58,8 @@ pub enum Learner {
     TimeIndexed(Hireps),
     /// [`Algorithm::Episodic`].
     Episodic(Episodic),
-    /// [`Algorithm::ModelBased`].
-    ModelBased(ModelBased),
+    /// [`Algorithm::ModelBased`] (boxed: it carries its episodes and model settings).
+    ModelBased(Box<ModelBased>),
 }
 
 impl Learner {
@@ -77,13 +77,13 @@ impl Learner {
         Ok(match algorithm {
             Algorithm::TimeIndexed => Self::TimeIndexed(Hireps::new(config, shape, initial, seed)?),
             Algorithm::Episodic => Self::Episodic(Episodic::new(config, shape, initial, seed)?),
-            Algorithm::ModelBased => Self::ModelBased(ModelBased::new(
+            Algorithm::ModelBased => Self::ModelBased(Box::new(ModelBased::new(
                 config,
                 model.clone(),
                 shape,
                 initial,
                 seed,
-            )?),
+            )?)),
         })
     }
 

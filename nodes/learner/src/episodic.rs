@@ -98,15 +98,7 @@ impl Episodic {
         if step == 0 {
             self.drawn = Some(self.inner.decide(0, state)?);
         }
-        let drawn = self.drawn.as_ref().ok_or(LearnerError::OutOfOrder {
-            what: "episodic decision",
-            step,
-        })?;
-        let d = self.shape.omega_dim;
-        Ok(Decision {
-            option: drawn.option,
-            omega: drawn.omega[step * d..(step + 1) * d].to_vec(),
-        })
+        self.primitive(step, self.drawn.as_ref(), "episodic decision")
     }
 
     /// The mean policy's decision for step `step`: at step 0 the inner learner's greedy
@@ -122,10 +114,18 @@ impl Episodic {
         if step == 0 {
             *episode_draw = Some(self.inner.greedy(0, state)?);
         }
-        let drawn = episode_draw.as_ref().ok_or(LearnerError::OutOfOrder {
-            what: "episodic mean decision",
-            step,
-        })?;
+        self.primitive(step, episode_draw.as_ref(), "episodic mean decision")
+    }
+
+    /// Step `step`'s slice of the episode's decision over all K primitives (`what` names the
+    /// caller when step 0 has not drawn it).
+    fn primitive(
+        &self,
+        step: usize,
+        drawn: Option<&Decision>,
+        what: &'static str,
+    ) -> Result<Decision> {
+        let drawn = drawn.ok_or(LearnerError::OutOfOrder { what, step })?;
         let d = self.shape.omega_dim;
         Ok(Decision {
             option: drawn.option,

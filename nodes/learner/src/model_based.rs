@@ -391,14 +391,10 @@ impl ModelBased {
         let policies: &[StepPolicy] = self.learner.policies();
         let mut episodes: Vec<(EpisodeSample, bool)> = (0..m)
             .map(|_| {
-                let start = starts[self.rng.random_range(0..starts.len())].clone();
-                let sample = EpisodeSample {
-                    states: vec![start],
-                    options: Vec::with_capacity(shape.steps),
-                    omegas: Vec::with_capacity(shape.steps),
-                    step_rewards: Vec::with_capacity(shape.steps),
-                    final_reward: 0.0,
-                };
+                let mut sample = EpisodeSample::with_capacity(shape.steps);
+                sample
+                    .states
+                    .push(starts[self.rng.random_range(0..starts.len())].clone());
                 (sample, true)
             })
             .collect();

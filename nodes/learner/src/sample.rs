@@ -57,6 +57,17 @@ impl ProblemShape {
 }
 
 impl EpisodeSample {
+    /// An empty episode with room for `steps` decisions, to be filled step by step.
+    pub fn with_capacity(steps: usize) -> Self {
+        Self {
+            states: Vec::with_capacity(steps + 1),
+            options: Vec::with_capacity(steps),
+            omegas: Vec::with_capacity(steps),
+            step_rewards: Vec::with_capacity(steps),
+            final_reward: 0.0,
+        }
+    }
+
     /// Total return: the step rewards plus the final reward.
     pub fn total_reward(&self) -> f64 {
         self.step_rewards.iter().sum::<f64>() + self.final_reward

@@ -30,9 +30,7 @@ fn next(state: &[f64], omega: &[f64]) -> Vec<f64> {
 fn learner(algorithm: Algorithm, seed: u64) -> Learner {
     let config = HirepsConfig {
         episodes_per_iteration: 20,
-        reuse_iterations: 2,
-        feature_degree: 4,
-        ..HirepsConfig::default()
+        ..HirepsConfig::hockey()
     };
     let model = ModelConfig {
         virtual_episodes: 400,
@@ -51,13 +49,7 @@ fn learner(algorithm: Algorithm, seed: u64) -> Learner {
 
 fn episode(learner: &mut Learner, start: [f64; 2]) -> EpisodeSample {
     let mut s = start.to_vec();
-    let mut e = EpisodeSample {
-        states: vec![],
-        options: vec![],
-        omegas: vec![],
-        step_rewards: vec![],
-        final_reward: 0.0,
-    };
+    let mut e = EpisodeSample::with_capacity(SHAPE.steps);
     for k in 0..SHAPE.steps {
         let d = learner.decide(k, &s).unwrap();
         e.states.push(s.clone());

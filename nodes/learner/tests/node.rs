@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, PrimitiveParameters};
 use learner::node::{Algorithm, Answer, DECISION_JOURNAL_FILE, LearnerNode, NodeConfig, NodeError};
-use learner::{CheckpointError, HirepsConfig};
+use learner::{CheckpointError, HirepsConfig, ModelConfig};
 
 const STEPS: usize = 2;
 const STATE_DIM: usize = 2;
@@ -29,6 +29,7 @@ fn config(algorithm: Algorithm, checkpoint_dir: &str) -> NodeConfig {
             reuse_iterations: 2,
             ..HirepsConfig::hockey()
         },
+        model: ModelConfig::default(),
         checkpoint_dir: checkpoint_dir.into(),
     }
 }
@@ -309,7 +310,11 @@ fn dir(name: &str) -> PathBuf {
 /// transient-local topics replay the last request and the result history.
 #[test]
 fn a_restarted_node_continues_with_the_same_decisions() {
-    for algorithm in [Algorithm::TimeIndexed, Algorithm::Episodic] {
+    for algorithm in [
+        Algorithm::TimeIndexed,
+        Algorithm::Episodic,
+        Algorithm::ModelBased,
+    ] {
         let mut reference = node(algorithm);
         let expected = play(&mut reference, 0..13);
 

@@ -45,13 +45,7 @@ pub fn play_episode(
     final_reward: impl Fn(&[f64]) -> f64,
 ) -> EpisodeSample {
     let mut s = start;
-    let mut e = EpisodeSample {
-        states: vec![],
-        options: vec![],
-        omegas: vec![],
-        step_rewards: vec![],
-        final_reward: 0.0,
-    };
+    let mut e = EpisodeSample::with_capacity(steps);
     for k in 0..steps {
         let d = learner.decide(k, &s).unwrap();
         e.states.push(s.clone());
