@@ -34,6 +34,13 @@ impl Standardiser {
         DVector::from_fn(state.len(), |r, _| (state[r] - self.mean[r]) / self.std[r])
     }
 
+    /// Every column of `data` standardised.
+    pub fn apply_columns(&self, data: &DMatrix<f64>) -> DMatrix<f64> {
+        DMatrix::from_fn(data.nrows(), data.ncols(), |r, c| {
+            (data[(r, c)] - self.mean[r]) / self.std[r]
+        })
+    }
+
     /// Means.
     pub fn mean(&self) -> &DVector<f64> {
         &self.mean

@@ -16,6 +16,7 @@
 //! linfa beside nalgebra; the model here is about 300 lines on the crate's own solver.
 
 use crate::error::{LearnerError, Result};
+use crate::features::Standardiser;
 use crate::solver::{self, SolverOptions};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -74,37 +75,6 @@ impl Hyperparameters {
     pub(crate) fn check(&self, inputs: usize) -> Result<()> {
         crate::error::expect_len("GP length scales", inputs, self.log_lengthscales.len())?;
         crate::error::expect_finite("GP hyperparameters", &self.to_vector())
-    }
-}
-
-/// Per-dimension shift and scale of a data set (rows = dimensions, columns = points).
-#[derive(Debug, Clone, PartialEq)]
-struct Scaling {
-    shift: DVector<f64>,
-    scale: DVector<f64>,
-}
-
-impl Scaling {
-    fn fit(data: &DMatrix<f64>) -> Self {
-        let n = data.ncols() as f64;
-        let shift = data.column_mean();
-        let scale = DVector::from_fn(data.nrows(), |r, _| {
-            let var = data
-                .row(r)
-                .iter()
-                .map(|v| (v - shift[r]).powi(2))
-                .sum::<f64>()
-                / n;
-            // A constant dimension (a fixed start) keeps unit scale: it carries no information.
-            if var > 1e-24 { var.sqrt() } else { 1.0 }
-        });
-        Self { shift, scale }
-    }
-
-    fn apply(&self, data: &DMatrix<f64>) -> DMatrix<f64> {
-        DMatrix::from_fn(data.nrows(), data.ncols(), |r, c| {
-            (data[(r, c)] - self.shift[r]) / self.scale[r]
-        })
     }
 }
 
@@ -186,8 +156,8 @@ fn negative_log_likelihood(
 #[derive(Debug, Clone)]
 pub struct GaussianProcess {
     hyper: Hyperparameters,
-    input_scaling: Scaling,
-    output_scaling: Scaling,
+    input_scaling: Standardiser,
+    output_scaling: Standardiser,
     /// Training inputs, standardised and divided by the length scales (d x n).
     z: DMatrix<f64>,
     /// Lower Cholesky factor of K + sn^2 I.
@@ -217,8 +187,8 @@ impl GaussianProcess {
     ) -> Result<Hyperparameters> {
         check_data(inputs, targets)?;
         start.check(inputs.nrows())?;
-        let x = Scaling::fit(inputs).apply(inputs);
-        let y = Scaling::fit(targets).apply(targets);
+        let x = Standardiser::fit(inputs).apply_columns(inputs);
+        let y = Standardiser::fit(targets).apply_columns(targets);
         let d = inputs.nrows();
         let options = SolverOptions {
             // The solver counts iterations; a line search rarely needs more than two evaluations.
@@ -251,9 +221,13 @@ impl GaussianProcess {
     ) -> Result<Self> {
         check_data(inputs, targets)?;
         hyper.check(inputs.nrows())?;
-        let (input_scaling, output_scaling) = (Scaling::fit(inputs), Scaling::fit(targets));
-        let z = scaled(&input_scaling.apply(inputs), &hyper.log_lengthscales);
-        let y = output_scaling.apply(targets);
+        let (input_scaling, output_scaling) =
+            (Standardiser::fit(inputs), Standardiser::fit(targets));
+        let z = scaled(
+            &input_scaling.apply_columns(inputs),
+            &hyper.log_lengthscales,
+        );
+        let y = output_scaling.apply_columns(targets);
         let signal_var = (2.0 * hyper.log_signal_std).exp();
         let noise_var = (2.0 * hyper.log_noise_std).exp();
         let mut k = cross_kernel(&z, &z, signal_var);
@@ -284,13 +258,13 @@ impl GaussianProcess {
     /// The prior signal variance of each output, in the outputs' units.
     pub fn signal_variance(&self) -> DVector<f64> {
         let sf2 = (2.0 * self.hyper.log_signal_std).exp();
-        self.output_scaling.scale.map(|s| sf2 * s * s)
+        self.output_scaling.std().map(|s| sf2 * s * s)
     }
 
     /// The noise variance of each output, in the outputs' units (the model's misfit).
     pub fn noise_variance(&self) -> DVector<f64> {
         let sn2 = (2.0 * self.hyper.log_noise_std).exp();
-        self.output_scaling.scale.map(|s| sn2 * s * s)
+        self.output_scaling.std().map(|s| sn2 * s * s)
     }
 
     /// Predicts at the columns of `inputs` (dimensions x points).
@@ -298,14 +272,14 @@ impl GaussianProcess {
         crate::error::expect_len("GP query dimensions", self.z.nrows(), inputs.nrows())?;
         crate::error::expect_finite("GP query", inputs.as_slice())?;
         let zq = scaled(
-            &self.input_scaling.apply(inputs),
+            &self.input_scaling.apply_columns(inputs),
             &self.hyper.log_lengthscales,
         );
         let signal_var = (2.0 * self.hyper.log_signal_std).exp();
         let k_star = cross_kernel(&self.z, &zq, signal_var); // n x q
         let standard_mean = self.alpha.transpose() * &k_star; // m x q
         let mean = DMatrix::from_fn(standard_mean.nrows(), standard_mean.ncols(), |r, c| {
-            standard_mean[(r, c)] * self.output_scaling.scale[r] + self.output_scaling.shift[r]
+            standard_mean[(r, c)] * self.output_scaling.std()[r] + self.output_scaling.mean()[r]
         });
         let mut v = k_star;
         self.l.solve_lower_triangular_mut(&mut v);
@@ -362,7 +336,10 @@ mod tests {
             log_signal_std: 0.1,
             log_noise_std: -1.5,
         };
-        let (xs, ys) = (Scaling::fit(&x).apply(&x), Scaling::fit(&y).apply(&y));
+        let (xs, ys) = (
+            Standardiser::fit(&x).apply_columns(&x),
+            Standardiser::fit(&y).apply_columns(&y),
+        );
         let (_, gradient) = negative_log_likelihood(&xs, &ys, &hyper).unwrap();
         let v = hyper.to_vector();
         for i in 0..v.len() {
