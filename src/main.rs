@@ -275,11 +275,10 @@ fn run_or_compare(
             &format!("{task_name} {} seed {}", args.algorithm.name(), args.seed),
         );
         let summary = run_one(args.algorithm, args.seed, out, &bar, false)?;
-        let tail = &summary.rewards[summary.rewards.len().saturating_sub(TAIL_EPISODES)..];
         println!(
             "{task_name}, {}: mean reward of the last {TAIL_EPISODES} episodes {:.3}; wrote {}",
             args.algorithm.name(),
-            tail.iter().sum::<f64>() / tail.len().max(1) as f64,
+            summary.final_reward(),
             out.display()
         );
     }

@@ -90,12 +90,6 @@ pub fn learn<T: Task>(
     Ok(log.records)
 }
 
-/// Mean total reward of the last [`TAIL_EPISODES`] episodes.
-pub fn tail_mean(records: &[EpisodeRecord]) -> f64 {
-    let tail = &records[records.len().saturating_sub(TAIL_EPISODES)..];
-    tail.iter().map(|r| r.sample.total_reward()).sum::<f64>() / tail.len().max(1) as f64
-}
-
 /// Budgets (valid episodes) at which `--compare` reports (those within the run, and its end).
 pub const BUDGETS: [usize; 4] = [300, 500, 1000, 1500];
 /// Held-out starts the mean policy is evaluated on at every budget.
@@ -219,6 +213,12 @@ impl RunSummary {
             let tail = &self.rewards[end.saturating_sub(TAIL_EPISODES)..end];
             tail.iter().sum::<f64>() / tail.len().max(1) as f64
         })
+    }
+
+    /// The exploring reward at the run's end: the mean of its last [`TAIL_EPISODES`] episodes.
+    pub fn final_reward(&self) -> f64 {
+        let tail = &self.rewards[self.rewards.len().saturating_sub(TAIL_EPISODES)..];
+        tail.iter().sum::<f64>() / tail.len().max(1) as f64
     }
 
     /// The mean policy's held-out reward at `budget`, if it was measured there.
@@ -353,9 +353,7 @@ pub fn compare(
     let mut rows = String::from("algorithm,seed,budget,exploring_reward,mean_policy_reward\n");
     let mut table_rows: Vec<BudgetRow> = Vec::new();
     for s in &summaries {
-        let tail = &s.rewards[s.rewards.len().saturating_sub(TAIL_EPISODES)..];
-        let last = tail.iter().sum::<f64>() / tail.len().max(1) as f64;
-        summary.push_str(&format!("{},{},{last}\n", s.label, s.seed));
+        summary.push_str(&format!("{},{},{}\n", s.label, s.seed, s.final_reward()));
         for &b in &budgets {
             let Some(exploring) = s.exploring_reward(b) else {
                 continue;

@@ -178,6 +178,23 @@ pub struct ModelHealth {
     pub reason: Option<String>,
 }
 
+impl ModelHealth {
+    /// Nothing measured yet (NaN errors for `steps` steps, no virtual episode) with
+    /// `data_points` real episodes.
+    fn before_fit(steps: usize, data_points: usize) -> Self {
+        Self {
+            heldout_state_rmse: vec![f64::NAN; steps],
+            heldout_reward_rmse: vec![f64::NAN; steps],
+            predictive_std: vec![f64::NAN; steps],
+            virtual_episodes: 0,
+            virtual_dropped: 0,
+            virtual_mean_reward: f64::NAN,
+            data_points,
+            reason: None,
+        }
+    }
+}
+
 /// Time-indexed HiREPS with a learned transition model (see the module docs).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -254,14 +271,8 @@ impl ModelBased {
                 health
             }
             Err(e) => ModelHealth {
-                heldout_state_rmse: vec![],
-                heldout_reward_rmse: vec![],
-                predictive_std: vec![],
-                virtual_episodes: 0,
-                virtual_dropped: 0,
-                virtual_mean_reward: f64::NAN,
-                data_points: self.data.len(),
                 reason: Some(e.to_string()),
+                ..ModelHealth::before_fit(self.learner.shape().steps, self.data.len())
             },
         };
         let mut report = self.learner.update(&samples);
@@ -295,16 +306,7 @@ impl ModelBased {
         let shape = *self.learner.shape();
         let data: Vec<&EpisodeSample> = self.data.iter().collect();
         let old = data.len().saturating_sub(newest);
-        let mut health = ModelHealth {
-            heldout_state_rmse: Vec::with_capacity(shape.steps),
-            heldout_reward_rmse: Vec::with_capacity(shape.steps),
-            predictive_std: Vec::with_capacity(shape.steps),
-            virtual_episodes: 0,
-            virtual_dropped: 0,
-            virtual_mean_reward: f64::NAN,
-            data_points: data.len(),
-            reason: None,
-        };
+        let mut health = ModelHealth::before_fit(shape.steps, data.len());
         // One model for all strikes when pooled (the same physics before every strike: the
         // arm at its rest pose, the control puck at home), else one per step.
         let groups: Vec<Vec<usize>> = if self.model.pool_steps {
@@ -312,9 +314,6 @@ impl ModelBased {
         } else {
             (0..shape.steps).map(|k| vec![k]).collect()
         };
-        health.heldout_state_rmse = vec![f64::NAN; shape.steps];
-        health.heldout_reward_rmse = vec![f64::NAN; shape.steps];
-        health.predictive_std = vec![f64::NAN; shape.steps];
         let mut step_models = vec![None; shape.steps];
         for (g, steps) in groups.iter().enumerate() {
             let per = steps.len();
