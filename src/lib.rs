@@ -1,13 +1,13 @@
 //! The `hockey` launcher's library: the tasks and reports that the command-line subcommands run.
 //! The learning, DMP, physics and vision code lives in the node libraries under `nodes/`.
 
+pub mod commands;
 pub mod evaluate;
 pub mod hockey;
 pub mod node_set;
 pub mod operator;
 pub mod recording;
 pub mod report;
-pub mod status;
 pub mod training;
 pub mod via_point;
 

@@ -18,25 +18,189 @@ use episode_manager::EpisodeRecord;
 use futures::StreamExt;
 use hockey_msgs::msg::{EpisodeResult, LearnerStatus};
 use indicatif::ProgressBar;
-use learner::{EpisodeSample, HealthReport};
-use ros_common::{RosArgs, RosNode, qos};
+use learner::HealthReport;
+use ros_common::{ParamValue, RosArgs, RosNode, qos};
 
 /// The environment variable that tells a node its launcher's pid (it ends with the launcher).
 pub const LAUNCHER_PID_ENV: &str = "HOCKEY_LAUNCHER_PID";
 
+/// A node of the set: the name `hockey node <name>` runs, and its node name in the graph.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
+#[value(rename_all = "snake_case")]
+pub enum NodeName {
+    /// The rapier world and the simulated Kinect (`simulator`).
+    Simulator,
+    /// DMPs to joint trajectories, within the arm's limits (`dmp_executor`).
+    DmpExecutor,
+    /// Time-indexed HiREPS (`learner`).
+    Learner,
+    /// Puck positions from depth images (`puck_tracker`).
+    PuckTracker,
+    /// The three strikes of an episode and their rewards (`episode_manager`).
+    EpisodeManager,
+}
+
+impl NodeName {
+    /// The node's name in the ROS graph (and its binary's, and its log file's).
+    pub const fn name(self) -> &'static str {
+        match self {
+            NodeName::Simulator => "simulator",
+            NodeName::DmpExecutor => "dmp_executor",
+            NodeName::Learner => "learner",
+            NodeName::PuckTracker => "puck_tracker",
+            NodeName::EpisodeManager => "episode_manager",
+        }
+    }
+}
+
+impl std::fmt::Display for NodeName {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The nodes of the set, in start order (the simulator serves the reset the manager waits for;
 /// the manager starts last and ends the run).
-pub const NODES: [&str; 5] = [
-    "simulator",
-    "dmp_executor",
-    "learner",
-    "puck_tracker",
-    "episode_manager",
+pub const NODES: [NodeName; 5] = [
+    NodeName::Simulator,
+    NodeName::DmpExecutor,
+    NodeName::Learner,
+    NodeName::PuckTracker,
+    NodeName::EpisodeManager,
 ];
+
+/// How one node is started: its parameters and remappings, typed; [`NodeLaunch::ros_args`]
+/// writes them as `--ros-args` in the one place that knows the syntax.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct NodeLaunch {
+    /// A parameter file read before the `-p` rules (`--params-file`).
+    pub params_file: Option<PathBuf>,
+    /// `-p name:=value`, in order.
+    pub params: Vec<(String, ParamValue)>,
+    /// `-r from:=to`, in order.
+    pub remaps: Vec<(String, String)>,
+}
+
+impl NodeLaunch {
+    /// Adds the parameter `name` (a later one of the same name wins, as with `-p`).
+    #[must_use]
+    pub fn param(mut self, name: impl Into<String>, value: ParamValue) -> Self {
+        self.params.push((name.into(), value));
+        self
+    }
+
+    /// Adds every leaf of `config` as a parameter `prefix.key.subkey` (a configuration struct
+    /// given to a node as its parameter group).
+    pub fn param_group(mut self, prefix: &str, config: &impl serde::Serialize) -> Result<Self> {
+        let value = serde_json::to_value(config)?;
+        if !value.is_object() {
+            bail!("the {prefix} configuration is not a group of parameters");
+        }
+        flatten_into(prefix, &value, &mut self.params)?;
+        Ok(self)
+    }
+
+    /// Adds the remapping `from:=to`.
+    #[must_use]
+    pub fn remap(mut self, from: impl Into<String>, to: impl Into<String>) -> Self {
+        self.remaps.push((from.into(), to.into()));
+        self
+    }
+
+    /// The node's `--ros-args ...`.
+    pub fn ros_args(&self) -> Vec<String> {
+        let mut args = vec!["--ros-args".to_owned()];
+        if let Some(file) = &self.params_file {
+            args.extend(["--params-file".to_owned(), file.display().to_string()]);
+        }
+        for (name, value) in &self.params {
+            args.extend(["-p".to_owned(), format!("{name}:={}", yaml_value(value))]);
+        }
+        for (from, to) in &self.remaps {
+            args.extend(["-r".to_owned(), format!("{from}:={to}")]);
+        }
+        args
+    }
+}
+
+/// A parameter value as the YAML of a `-p` rule: doubles keep their full precision and a
+/// decimal point (so `1.0` stays a double), strings are quoted (so `true` stays a string).
+fn yaml_value(value: &ParamValue) -> String {
+    fn quoted(text: &str) -> String {
+        format!("'{}'", text.replace('\'', "''"))
+    }
+    fn list<T>(items: &[T], one: impl Fn(&T) -> String) -> String {
+        let items: Vec<String> = items.iter().map(one).collect();
+        format!("[{}]", items.join(", "))
+    }
+    match value {
+        ParamValue::Bool(v) => v.to_string(),
+        ParamValue::Integer(v) => v.to_string(),
+        ParamValue::Double(v) => format!("{v:?}"),
+        ParamValue::String(v) => quoted(v),
+        ParamValue::BoolArray(v) => list(v, ToString::to_string),
+        ParamValue::IntegerArray(v) => list(v, ToString::to_string),
+        ParamValue::DoubleArray(v) => list(v, |x| format!("{x:?}")),
+        ParamValue::StringArray(v) => list(v, |x| quoted(x)),
+    }
+}
+
+/// The leaves of a JSON value as typed parameters, nested keys joined by dots.
+fn flatten_into(
+    name: &str,
+    value: &serde_json::Value,
+    params: &mut Vec<(String, ParamValue)>,
+) -> Result<()> {
+    use serde_json::Value;
+    let typed = match value {
+        Value::Object(map) => {
+            for (key, value) in map {
+                flatten_into(&format!("{name}.{key}"), value, params)?;
+            }
+            return Ok(());
+        }
+        Value::Bool(b) => Some(ParamValue::Bool(*b)),
+        Value::Number(n) if n.is_f64() => n.as_f64().map(ParamValue::Double),
+        Value::Number(n) => n.as_i64().map(ParamValue::Integer),
+        Value::String(s) => Some(ParamValue::String(s.clone())),
+        Value::Array(items) => array_param(items),
+        Value::Null => None,
+    };
+    let Some(typed) = typed else {
+        bail!(
+            "parameter {name} = {value} has no ROS 2 parameter type (a list must be non-empty \
+             and of one type)"
+        );
+    };
+    params.push((name.to_owned(), typed));
+    Ok(())
+}
+
+/// A JSON list as a ROS 2 array parameter: non-empty, every item of one type.
+fn array_param(items: &[serde_json::Value]) -> Option<ParamValue> {
+    fn all<T>(
+        items: &[serde_json::Value],
+        one: impl Fn(&serde_json::Value) -> Option<T>,
+    ) -> Option<Vec<T>> {
+        items.iter().map(one).collect()
+    }
+    if items.is_empty() {
+        return None;
+    }
+    all(items, |v| {
+        v.as_number()
+            .filter(|n| n.is_f64())
+            .and_then(|n| n.as_f64())
+    })
+    .map(ParamValue::DoubleArray)
+    .or_else(|| all(items, serde_json::Value::as_i64).map(ParamValue::IntegerArray))
+    .or_else(|| all(items, serde_json::Value::as_bool).map(ParamValue::BoolArray))
+    .or_else(|| all(items, |v| v.as_str().map(str::to_owned)).map(ParamValue::StringArray))
+}
 
 /// One child node: how to start it again, and how often it was.
 struct NodeProcess {
-    name: &'static str,
+    name: NodeName,
     args: Vec<String>,
     log_path: PathBuf,
     child: Child,
@@ -44,7 +208,7 @@ struct NodeProcess {
 }
 
 impl NodeProcess {
-    fn spawn(name: &'static str, args: Vec<String>, log_dir: &Path) -> Result<Self> {
+    fn spawn(name: NodeName, args: Vec<String>, log_dir: &Path) -> Result<Self> {
         let log_path = log_dir.join(format!("{name}.log"));
         let child = start(name, &args, &log_path)?;
         Ok(Self {
@@ -57,7 +221,7 @@ impl NodeProcess {
     }
 }
 
-fn start(name: &str, args: &[String], log_path: &Path) -> Result<Child> {
+fn start(name: NodeName, args: &[String], log_path: &Path) -> Result<Child> {
     let exe = std::env::current_exe().context("finding the hockey executable")?;
     let log = File::options()
         .create(true)
@@ -66,7 +230,7 @@ fn start(name: &str, args: &[String], log_path: &Path) -> Result<Child> {
         .with_context(|| format!("opening {}", log_path.display()))?;
     Command::new(exe)
         .arg("node")
-        .arg(name)
+        .arg(name.name())
         .args(args)
         .env(LAUNCHER_PID_ENV, std::process::id().to_string())
         .stdin(Stdio::null())
@@ -103,10 +267,10 @@ fn stop_all<'a>(children: impl Iterator<Item = &'a mut Child>, grace: Duration) 
     }
 }
 
-/// What the node set is asked to do: each node's ROS arguments.
+/// What the node set is asked to do: how each node is started, and what makes the run.
 pub struct NodeSetPlan {
-    /// `--ros-args ...` per node name.
-    pub args: BTreeMap<&'static str, Vec<String>>,
+    /// Each node's parameters and remappings (a node not named here starts on its defaults).
+    pub nodes: BTreeMap<NodeName, NodeLaunch>,
     /// Valid episodes the episode manager runs.
     pub episodes: u64,
     /// Where node logs go.
@@ -188,28 +352,7 @@ pub struct NodeSetRun {
     /// Invalid episodes (index, reason).
     pub invalid: Vec<(u64, String)>,
     /// Node restarts (name, count), for the summary.
-    pub restarts: Vec<(&'static str, u32)>,
-}
-
-/// An episode result as the learner's sample.
-fn sample_of(result: &EpisodeResult) -> EpisodeSample {
-    let state_dim = (result.state_dim as usize).max(1);
-    let omega_dim = (result.omega_dim as usize).max(1);
-    EpisodeSample {
-        states: result
-            .states
-            .chunks(state_dim)
-            .map(<[f64]>::to_vec)
-            .collect(),
-        options: result.options.iter().map(|&o| o as usize).collect(),
-        omegas: result
-            .omegas
-            .chunks(omega_dim)
-            .map(<[f64]>::to_vec)
-            .collect(),
-        step_rewards: result.strike_rewards.clone(),
-        final_reward: result.zone_reward,
-    }
+    pub restarts: Vec<(NodeName, u32)>,
 }
 
 /// Runs the node set until the episode manager has published `plan.episodes` valid results.
@@ -240,7 +383,12 @@ async fn run_async(
     };
     let mut processes = Vec::new();
     for name in NODES {
-        let args = plan.args.get(name).cloned().unwrap_or_default();
+        let args = plan
+            .nodes
+            .get(&name)
+            .cloned()
+            .unwrap_or_default()
+            .ros_args();
         processes.push(NodeProcess::spawn(name, args, &plan.log_dir)?);
     }
     let outcome = watch(plan, bar, &mut processes, &results, &statuses).await;
@@ -334,7 +482,7 @@ async fn watch(
                 let mut manager_done = false;
                 for process in processes.iter_mut() {
                     let Ok(Some(status)) = process.child.try_wait() else { continue };
-                    if process.name == "episode_manager" && status.success() {
+                    if process.name == NodeName::EpisodeManager && status.success() {
                         manager_done = true;
                         continue;
                     }
@@ -402,15 +550,124 @@ async fn watch(
 fn attach_updates(valid: Vec<EpisodeResult>, updates: Vec<LearnerStatus>) -> Vec<EpisodeRecord> {
     let mut by_count: BTreeMap<u64, HealthReport> = updates
         .iter()
-        .map(|s| (s.episodes_seen, crate::status::health_report(s)))
+        .map(|s| (s.episodes_seen, learner::msg::health_report(s)))
         .collect();
     valid
         .iter()
         .enumerate()
         .map(|(i, result)| EpisodeRecord {
             episode: result.episode,
-            sample: sample_of(result),
+            sample: learner::msg::episode_sample(result),
             update: by_count.remove(&(i as u64 + 1)),
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What a node's own argument parser reads back from a launch's `--ros-args`.
+    fn read_back(launch: &NodeLaunch) -> (Vec<(String, ParamValue)>, Vec<String>) {
+        let argv = std::iter::once("node".to_owned()).chain(launch.ros_args());
+        let (args, rest) = RosArgs::parse(argv).expect("the launcher's arguments parse");
+        assert_eq!(rest, ["node"], "nothing is left over");
+        let params = args
+            .params()
+            .iter()
+            .map(|p| (p.name.clone(), p.value.clone()))
+            .collect();
+        let remaps = args.remaps().iter().map(|r| format!("{r:?}")).collect();
+        (params, remaps)
+    }
+
+    #[test]
+    fn every_parameter_type_reaches_the_node_unchanged() {
+        let launch = NodeLaunch::default()
+            .param("flag", ParamValue::Bool(true))
+            .param("seed", ParamValue::Integer(-3))
+            .param("whole", ParamValue::Double(1.0))
+            .param("tiny", ParamValue::Double(1.0e-6))
+            .param("third", ParamValue::Double(1.0 / 3.0))
+            .param("word", ParamValue::String("true".into()))
+            .param("path", ParamValue::String("/tmp/it's here".into()))
+            .param(
+                "mean",
+                ParamValue::DoubleArray(vec![0.0, -0.4089499999999742]),
+            )
+            .param("counts", ParamValue::IntegerArray(vec![1, 2]))
+            .param(
+                "names",
+                ParamValue::StringArray(vec!["a b".into(), "1".into()]),
+            )
+            .remap("/puck_tracker/target_puck", "/simulator/target_puck");
+        let (params, remaps) = read_back(&launch);
+        assert_eq!(params, launch.params);
+        assert_eq!(remaps.len(), 1);
+        assert!(remaps[0].contains("/simulator/target_puck"), "{remaps:?}");
+    }
+
+    #[test]
+    fn a_configuration_becomes_its_parameter_group() {
+        #[derive(serde::Serialize)]
+        struct Inner {
+            edges: Vec<f64>,
+        }
+        #[derive(serde::Serialize)]
+        struct Config {
+            epsilon: f64,
+            options: usize,
+            mode: &'static str,
+            on: bool,
+            zones: Inner,
+        }
+        let config = Config {
+            epsilon: 0.5,
+            options: 2,
+            mode: "absolute",
+            on: false,
+            zones: Inner {
+                edges: vec![1.4, 2.0],
+            },
+        };
+        let launch = NodeLaunch::default()
+            .param_group("hireps", &config)
+            .expect("a plain struct is a group");
+        let (params, _) = read_back(&launch);
+        // In key order, as serde_json's map keeps them.
+        assert_eq!(
+            params,
+            [
+                ("hireps.epsilon".to_owned(), ParamValue::Double(0.5)),
+                (
+                    "hireps.mode".to_owned(),
+                    ParamValue::String("absolute".into())
+                ),
+                ("hireps.on".to_owned(), ParamValue::Bool(false)),
+                ("hireps.options".to_owned(), ParamValue::Integer(2)),
+                (
+                    "hireps.zones.edges".to_owned(),
+                    ParamValue::DoubleArray(vec![1.4, 2.0])
+                ),
+            ]
+        );
+    }
+
+    #[test]
+    fn a_value_without_a_parameter_type_is_named() {
+        #[derive(serde::Serialize)]
+        struct Bad {
+            edges: Vec<f64>,
+        }
+        let error = NodeLaunch::default()
+            .param_group("model", &Bad { edges: vec![] })
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("model.edges"), "{error}");
+        let error = NodeLaunch::default()
+            .param_group("model", &3.0)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("model"), "{error}");
+    }
 }

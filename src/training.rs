@@ -6,8 +6,8 @@ use crate::report::{self, Curve, mean_std};
 use anyhow::{Context, Result, bail};
 use episode_manager::{EpisodeError, EpisodeRecord, Outcome, Policy, Task};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use learner::Learner;
 use learner::{Decision, EpisodeSample, HealthReport};
-use learner::{HirepsConfig, InitialPolicy, Learner, ModelConfig};
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -25,26 +25,6 @@ pub fn progress(total: u64, label: &str) -> ProgressBar {
     );
     bar.set_prefix(label.to_string());
     bar
-}
-
-/// A fresh learner of `algorithm` for `task` from the per-step `initial` policy (the episodic
-/// baseline decides the concatenated parameters once; the model-based learner reads `model`).
-pub fn new_learner<T: Task>(
-    task: &T,
-    algorithm: Algorithm,
-    config: &HirepsConfig,
-    model: &ModelConfig,
-    initial: &InitialPolicy,
-    seed: u64,
-) -> Result<Learner> {
-    Ok(Learner::new(
-        algorithm,
-        config,
-        model,
-        task.shape(),
-        initial,
-        seed,
-    )?)
 }
 
 /// Trains `learner` on `task` with run seed `seed`; `inspect` sees the task after every valid

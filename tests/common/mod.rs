@@ -7,7 +7,17 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 /// The five nodes of the set (docs/nodes.md), in the launcher's start order.
-pub use hockey::node_set::NODES;
+/// The names of the set's nodes, in start order.
+pub const NODES: [&str; 5] = {
+    let n = hockey::node_set::NODES;
+    [
+        n[0].name(),
+        n[1].name(),
+        n[2].name(),
+        n[3].name(),
+        n[4].name(),
+    ]
+};
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -42,6 +42,7 @@ pub mod gaussian;
 pub mod gp;
 mod hireps;
 pub mod model_based;
+pub mod msg;
 pub mod node;
 pub mod policy;
 #[cfg(feature = "ros")]

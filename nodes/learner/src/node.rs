@@ -33,8 +33,7 @@ use thiserror::Error;
 pub use crate::Algorithm;
 use crate::checkpoint::{self, CheckpointError};
 use crate::{
-    EpisodeSample, HealthReport, HirepsConfig, InitialPolicy, Learner, LearnerError, ModelConfig,
-    ProblemShape,
+    HealthReport, HirepsConfig, InitialPolicy, Learner, LearnerError, ModelConfig, ProblemShape,
 };
 
 /// The node's parameter file, compiled in so that the node runs without one.
@@ -544,21 +543,7 @@ impl LearnerNode {
         if self.state.recorded.contains(&episode) {
             return Err(NodeError::Duplicate { episode });
         }
-        let sample = EpisodeSample {
-            states: result
-                .states
-                .chunks_exact(shape.state_dim)
-                .map(<[f64]>::to_vec)
-                .collect(),
-            options: result.options.iter().map(|o| *o as usize).collect(),
-            omegas: result
-                .omegas
-                .chunks_exact(shape.omega_dim)
-                .map(<[f64]>::to_vec)
-                .collect(),
-            step_rewards: result.strike_rewards.clone(),
-            final_reward: result.zone_reward,
-        };
+        let sample = crate::msg::episode_sample(result);
         let report = self
             .state
             .policy
@@ -576,29 +561,7 @@ impl LearnerNode {
     }
 
     fn status(&self, health: &HealthReport, stamp: Time) -> LearnerStatus {
-        LearnerStatus {
-            header: Header {
-                stamp,
-                frame_id: String::new(),
-            },
-            iteration: self.state.updates,
-            episodes_seen: self.episodes_recorded(),
-            samples: u32::try_from(health.samples).unwrap_or(u32::MAX),
-            mean_reward: health.mean_reward,
-            applied: health.applied,
-            kl: health.kl.clone(),
-            entropy: health.entropy.clone(),
-            feature_mismatch: health.feature_mismatch,
-            effective_sample_size: health.effective_sample_size.clone(),
-            dual_value: health.dual_value,
-            solver_evaluations: u32::try_from(health.solver_evaluations).unwrap_or(u32::MAX),
-            solver_ok: health.solver_converged,
-            message: health.reason.clone().unwrap_or_default(),
-            kappa: health.kappa.clone(),
-            exploration: health.exploration.clone(),
-            eta: health.eta.clone(),
-            xi: health.xi.clone(),
-        }
+        crate::msg::status_message(health, self.state.updates, self.episodes_recorded(), stamp)
     }
 
     /// Writes the checkpoint (atomically, fsynced), then empties the decision journal: what

@@ -1,0 +1,142 @@
+//! `hockey train`: hockey against the rapier simulator, in process ([`in_process`]) or with the
+//! five nodes over DDS ([`over_dds`]), one run or a comparison; `--resume` continues a run over
+//! DDS from its saved command line.
+
+mod in_process;
+mod over_dds;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, FromArgMatches};
+use episode_manager::EpisodeRecord;
+use learner::HirepsConfig;
+
+use super::{RunArgs, load_learner_config, run_or_compare, summary_of};
+use crate::Algorithm;
+use crate::hockey::{StateSource, TargetStart};
+
+/// The flags of `hockey train`.
+#[derive(clap::Args, Debug)]
+pub struct TrainArgs {
+    /// Drive the simulator library directly (no ROS graph). Without it, the five ROS 2 nodes
+    /// run as child processes and train over DDS.
+    #[arg(long)]
+    pub in_process: bool,
+    /// Over DDS: record the run as a ROS 2 bag (MCAP) in this new directory.
+    #[arg(long, conflicts_with = "in_process")]
+    pub record: Option<PathBuf>,
+    /// Over DDS: do not restart a node that dies (fail the run instead).
+    #[arg(long, conflicts_with = "in_process")]
+    pub no_respawn: bool,
+    /// Over DDS: a ROS 2 parameter file given to every node (after the embedded defaults), e.g.
+    /// to change timeouts or the executor's limits.
+    #[arg(long, conflicts_with = "in_process")]
+    pub node_params: Option<PathBuf>,
+    /// Continue the interrupted run over DDS in this directory, with its own command line
+    /// (saved in DIR/state/command.json); the other flags are ignored.
+    #[arg(long, value_name = "DIR", conflicts_with = "in_process")]
+    pub resume: Option<PathBuf>,
+    /// Episodes of learning.
+    #[arg(long, default_value_t = 1500)]
+    pub episodes: u64,
+    /// Output directory.
+    #[arg(long, default_value = "runs/train")]
+    pub out: PathBuf,
+    /// Where the learner's state comes from.
+    #[arg(long, value_enum, default_value = "ground-truth")]
+    pub state_source: StateSource,
+    /// Where the target puck starts: drawn per episode (random), or always at its nominal start
+    /// (fixed, the paper's real-robot setting).
+    #[arg(long, value_enum, default_value = "random")]
+    pub target_start: TargetStart,
+    /// Initial exploration of the goal positions (rad, per joint).
+    #[arg(long, default_value_t = 0.05)]
+    pub position_std: f64,
+    /// Initial exploration of the goal velocities (rad/s, per joint).
+    #[arg(long, default_value_t = 0.25)]
+    pub velocity_std: f64,
+    /// The flags every learning subcommand has.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+impl TrainArgs {
+    /// The flags of a saved `hockey train` command line (`[executable, "train", flags...]`).
+    fn from_saved(command: &[String]) -> Result<Self> {
+        let Some(("train", _)) = command.get(1).map(|s| (s.as_str(), ())) else {
+            bail!("not a `hockey train` command line: {command:?}");
+        };
+        let matches =
+            Self::augment_args(clap::Command::new("train")).try_get_matches_from(&command[1..])?;
+        Ok(Self::from_arg_matches(&matches)?)
+    }
+}
+
+/// The columns that hockey adds to episodes.csv.
+pub(crate) const HOCKEY_COLUMNS: [&str; 5] = [
+    "zone_reward",
+    "target_start_x",
+    "target_start_y",
+    "target_final_x",
+    "target_final_y",
+];
+
+pub(crate) fn hockey_columns(r: &EpisodeRecord) -> Vec<String> {
+    let s = &r.sample;
+    let (start, last) = (&s.states[0], &s.states[s.states.len() - 1]);
+    vec![
+        format!("{}", s.final_reward),
+        format!("{:.4}", start[0]),
+        format!("{:.4}", start[1]),
+        format!("{:.4}", last[0]),
+        format!("{:.4}", last[1]),
+    ]
+}
+
+/// Runs `hockey train` as its flags say.
+pub fn run(args: &TrainArgs) -> Result<()> {
+    if let Some(dir) = &args.resume {
+        let saved = dir.join("state").join("command.json");
+        let text = std::fs::read_to_string(&saved)
+            .with_context(|| format!("reading {} (was DIR trained over DDS?)", saved.display()))?;
+        let command: Vec<String> = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a saved command line", saved.display()))?;
+        let mut original = TrainArgs::from_saved(&command)
+            .with_context(|| format!("{}: not a `hockey train` command line", saved.display()))?;
+        if original.run.compare {
+            bail!(
+                "--resume continues single runs; {} was a --compare",
+                dir.display()
+            );
+        }
+        original.out = dir.clone();
+        original.resume = Some(dir.clone());
+        println!("resuming: {}", command.join(" "));
+        return train_run(&original);
+    }
+    train_run(args)
+}
+
+/// Runs `hockey train` as its flags say (`--resume` already resolved to the saved flags).
+fn train_run(args: &TrainArgs) -> Result<()> {
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    let config = load_learner_config(args.run.learner_config.as_deref(), HirepsConfig::hockey())?;
+    run_or_compare(
+        &args.run,
+        &args.out,
+        "hockey",
+        args.episodes,
+        (&Algorithm::ALL, args.in_process),
+        |algorithm, seed, dir, bar, evaluate| {
+            if args.in_process {
+                in_process::run(args, algorithm, seed, &config, dir, bar, evaluate)
+            } else {
+                let records = over_dds::run(args, algorithm, seed, &config, dir, bar)?;
+                Ok(summary_of(algorithm, seed, &records, vec![]))
+            }
+        },
+    )
+}

@@ -1,0 +1,189 @@
+//! `hockey train` over DDS: the five nodes as child processes ([`crate::node_set`]), their
+//! launch plan typed here, the results read back over DDS and the same files written as in
+//! process.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use episode_manager::EpisodeRecord;
+use indicatif::ProgressBar;
+use learner::HirepsConfig;
+
+use super::{HOCKEY_COLUMNS, TrainArgs, hockey_columns};
+use crate::Algorithm;
+use crate::commands::{load_model_config, write_run};
+use crate::hockey::{HockeyTask, StateSource, TargetStart};
+use crate::node_set::{self, NodeLaunch, NodeName};
+use crate::report;
+use ros_common::ParamValue;
+
+/// A seed as the integer parameter the nodes read.
+fn seed_param(seed: u64) -> Result<ParamValue> {
+    Ok(ParamValue::Integer(
+        i64::try_from(seed).context("the seed exceeds a ROS 2 integer")?,
+    ))
+}
+
+/// An episode count as the integer parameter the episode manager reads.
+fn episodes_param(episodes: u64) -> Result<ParamValue> {
+    Ok(ParamValue::Integer(
+        i64::try_from(episodes).context("--episodes exceeds a ROS 2 integer")?,
+    ))
+}
+
+/// Trains hockey over DDS: the five nodes as child processes, results read back over DDS,
+/// the same files written as in process.
+pub(super) fn run(
+    args: &TrainArgs,
+    algorithm: Algorithm,
+    seed: u64,
+    config: &HirepsConfig,
+    dir: &Path,
+    bar: &ProgressBar,
+) -> Result<Vec<EpisodeRecord>> {
+    let task = HockeyTask::embedded()?;
+    let initial = task.initial_policy(args.position_std, args.velocity_std);
+    let depth = args.state_source == StateSource::Depth;
+    let state = dir.join("state");
+    let resuming = args.resume.is_some();
+    if !resuming {
+        // A fresh run: the state of an earlier run in this directory must not be resumed.
+        if state.exists() {
+            std::fs::remove_dir_all(&state)
+                .with_context(|| format!("removing the old {}", state.display()))?;
+        }
+        std::fs::create_dir_all(&state).with_context(|| format!("creating {}", state.display()))?;
+        let command: Vec<String> = std::env::args().collect();
+        std::fs::write(
+            state.join("command.json"),
+            serde_json::to_string_pretty(&command)?,
+        )?;
+    }
+    let absolute = |path: &Path| std::path::absolute(path).unwrap_or_else(|_| path.to_owned());
+    let path = |path: &Path| ParamValue::String(absolute(path).display().to_string());
+    let launch = || NodeLaunch {
+        params_file: args.node_params.as_deref().map(absolute),
+        ..NodeLaunch::default()
+    };
+    let sim_time = || launch().param("use_sim_time", ParamValue::Bool(true));
+    let mut learner = sim_time()
+        .param("algorithm", ParamValue::String(algorithm.name().into()))
+        .param("seed", seed_param(seed)?)
+        .param(
+            "initial_mean",
+            ParamValue::DoubleArray(initial.mean.clone()),
+        )
+        .param("initial_std", ParamValue::DoubleArray(initial.std.clone()))
+        .param("option_spread", ParamValue::Double(initial.option_spread))
+        .param("checkpoint_dir", path(&state.join("learner")))
+        .param_group("hireps", config)?;
+    if algorithm == Algorithm::ModelBased {
+        let model = load_model_config(args.run.model_config.as_deref(), task.model_config())?;
+        learner = learner.param_group("model", &model)?;
+    }
+    let mut manager = sim_time()
+        .param("episodes", episodes_param(args.episodes)?)
+        .param("seed", seed_param(seed)?)
+        .param("progress_file", path(&state.join("episode_manager.json")))
+        .param("results_file", path(&state.join("episode_results.jsonl")));
+    if args.target_start == TargetStart::Fixed {
+        let [x, y] = task.world().config().scene.target_start_mean_xy_m;
+        manager = manager
+            .param("target_start", ParamValue::String("fixed".into()))
+            .param(
+                "fixed_target_start_xy_m",
+                ParamValue::DoubleArray(vec![x, y]),
+            );
+    }
+    if !depth {
+        for puck in ["target_puck", "control_puck"] {
+            manager = manager.remap(
+                format!("/puck_tracker/{puck}"),
+                format!("/simulator/{puck}"),
+            );
+        }
+    }
+    let plan = node_set::NodeSetPlan {
+        nodes: [
+            (
+                NodeName::Simulator,
+                launch().param("publish_depth", ParamValue::Bool(depth)),
+            ),
+            (
+                NodeName::DmpExecutor,
+                // The run's own latch: a stop engaged during it holds across executor
+                // restarts, and a fresh run (which removes DIR/state) starts released.
+                sim_time().param(
+                    "safety_stop_file",
+                    path(&state.join("dmp_executor.safety_stop")),
+                ),
+            ),
+            (NodeName::Learner, learner),
+            (NodeName::PuckTracker, sim_time()),
+            (NodeName::EpisodeManager, manager),
+        ]
+        .into_iter()
+        .collect(),
+        episodes: args.episodes,
+        log_dir: dir.join("logs"),
+        respawn: !args.no_respawn,
+        journal: state.join("results.jsonl"),
+        resume: resuming,
+        manager_results: state.join("episode_results.jsonl"),
+    };
+    let started = std::time::Instant::now();
+    let run = node_set::run(&plan, bar, args.record.as_deref())?;
+    bar.finish();
+    let total = started.elapsed().as_secs_f64();
+    println!(
+        "{} episodes over DDS in {total:.1} s ({:.1} episodes/s)",
+        args.episodes,
+        args.episodes as f64 / total
+    );
+    if let Some((episode, reason)) = run.invalid.first() {
+        eprintln!(
+            "{} invalid episodes were not given to the learner; the first: episode {episode}: {reason}",
+            run.invalid.len()
+        );
+    }
+    for (name, restarts) in run.restarts.iter().filter(|(_, n)| *n > 0) {
+        eprintln!("node {name} was restarted {restarts} times");
+    }
+    write_run(
+        dir,
+        &format!("hockey, {}, seed {seed}, over DDS", algorithm.name()),
+        &run.records,
+        &HOCKEY_COLUMNS,
+        hockey_columns,
+    )?;
+    // The pucks' paths of the first, middle and last episodes, replayed in the simulator library
+    // from their reset seeds and primitives (the world is deterministic: the same strikes).
+    let mut replay = HockeyTask::embedded()?;
+    let count = run.records.len();
+    let mut pictures = Vec::new();
+    for i in [0, count / 2, count.saturating_sub(1)] {
+        let (Some(record), Some(&reset_seed)) = (run.records.get(i), run.reset_seeds.get(i)) else {
+            continue;
+        };
+        let start = replay.world().target_start_from_seed(reset_seed);
+        replay.start_episode(start);
+        for omega in &record.sample.omegas {
+            replay.strike(omega)?;
+        }
+        pictures.push((
+            format!(
+                "episode {}: reward {:.2} (zone {})",
+                record.episode,
+                record.sample.total_reward(),
+                record.sample.final_reward
+            ),
+            replay.strikes().iter().map(|s| s.paths.clone()).collect(),
+        ));
+    }
+    report::plot_episodes_top_down(
+        &dir.join("episodes-top-down.svg"),
+        &replay.zones(),
+        &pictures,
+    )?;
+    Ok(run.records)
+}

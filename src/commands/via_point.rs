@@ -1,0 +1,98 @@
+//! `hockey via-point`: the paper's via-point task (Sec. IV-B) in process.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, bail};
+use episode_manager::Task;
+use indicatif::ProgressBar;
+use learner::{HirepsConfig, Learner, ModelConfig};
+
+use super::{RunArgs, load_learner_config, run_or_compare, summary_of, write_run};
+use crate::Algorithm;
+use crate::training;
+use crate::via_point::{ViaPointConfig, ViaPointTask};
+
+/// The flags of `hockey via-point`.
+#[derive(clap::Args, Debug)]
+pub struct ViaPointArgs {
+    /// Episodes of learning.
+    #[arg(long, default_value_t = 3000)]
+    pub episodes: u64,
+    /// Output directory.
+    #[arg(long, default_value = "runs/via-point")]
+    pub out: PathBuf,
+    /// The flags every learning subcommand has.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// The learner defaults for the via-point task.
+fn via_point_learner() -> HirepsConfig {
+    HirepsConfig {
+        episodes_per_iteration: 50,
+        reuse_iterations: 4,
+        ..HirepsConfig::default()
+    }
+}
+
+/// Runs `hockey via-point` as its flags say.
+pub fn run(args: &ViaPointArgs) -> Result<()> {
+    if args.episodes == 0 {
+        bail!("--episodes must be at least 1");
+    }
+    if args.run.algorithm == Algorithm::ModelBased {
+        bail!(
+            "--algorithm model-based is for hockey (its model predicts puck positions); use time-indexed or episodic"
+        );
+    }
+    let config = load_learner_config(args.run.learner_config.as_deref(), via_point_learner())?;
+    let algorithms = [Algorithm::TimeIndexed, Algorithm::Episodic];
+    let run = |algorithm: Algorithm, seed: u64, dir: &Path, bar: &ProgressBar, evaluate: bool| {
+        let mut task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
+        let initial = task.initial_policy();
+        // The via-point task itself is episodic or not (see ViaPointTask::new).
+        let mut learner = Learner::new(
+            Algorithm::TimeIndexed,
+            &config,
+            &ModelConfig::default(),
+            task.shape(),
+            &initial,
+            seed,
+        )?;
+        let mut heldout_task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
+        let budgets = if evaluate {
+            training::budgets(args.episodes)
+        } else {
+            vec![]
+        };
+        let mut evaluated = training::Evaluated::new(&mut learner, budgets, |l| {
+            training::heldout_reward(&mut heldout_task, l)
+        });
+        let records = training::learn(
+            &mut task,
+            &mut evaluated,
+            config.episodes_per_iteration,
+            seed,
+            args.episodes,
+            bar,
+            |_, _| {},
+        )?;
+        let heldout = evaluated.heldout;
+        write_run(
+            dir,
+            &format!("via-point, {}, seed {seed}", algorithm.name()),
+            &records,
+            &[],
+            |_| vec![],
+        )?;
+        Ok(summary_of(algorithm, seed, &records, heldout))
+    };
+    run_or_compare(
+        &args.run,
+        &args.out,
+        "via-point",
+        args.episodes,
+        (&algorithms, true),
+        run,
+    )
+}
