@@ -11,6 +11,48 @@ use serde_json::{Value, json};
 use simulator::reward::strike_reward;
 use std::io::{BufRead, Write};
 
+/// Why a request line got no answer (its message is the line's `"error"`).
+#[derive(Debug, thiserror::Error)]
+pub enum RequestError {
+    /// Not a request object.
+    #[error("bad request: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A flat omega of the wrong length.
+    #[error(
+        "omega has {got} numbers; expected {} (3 strikes of 14) or 3 arrays of 14",
+        STRIKES * OMEGA_LEN
+    )]
+    OmegaLength {
+        /// Numbers given.
+        got: usize,
+    },
+    /// Not three strikes.
+    #[error("omega has {got} strikes, expected {STRIKES}")]
+    StrikeCount {
+        /// Strikes given.
+        got: usize,
+    },
+    /// A strike of the wrong length.
+    #[error("strike {strike} has {got} numbers, expected {OMEGA_LEN}")]
+    StrikeLength {
+        /// The strike (1-based).
+        strike: usize,
+        /// Numbers given.
+        got: usize,
+    },
+    /// A start that is no position.
+    #[error("start {0:?} is not finite")]
+    Start([f64; 2]),
+    /// The world refused a strike (its whole chain of causes).
+    #[error("strike {strike}: {error:#}")]
+    Strike {
+        /// The strike (1-based).
+        strike: usize,
+        /// Why.
+        error: anyhow::Error,
+    },
+}
+
 /// One request.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -33,57 +75,48 @@ enum Omega {
 }
 
 impl Omega {
-    fn strikes(self) -> Result<Vec<Vec<f64>>, String> {
+    fn strikes(self) -> Result<Vec<Vec<f64>>, RequestError> {
         let strikes = match self {
             Omega::Flat(v) if v.len() == STRIKES * OMEGA_LEN => {
                 v.chunks(OMEGA_LEN).map(<[f64]>::to_vec).collect()
             }
-            Omega::Flat(v) => {
-                return Err(format!(
-                    "omega has {} numbers; expected {} (3 strikes of 14) or 3 arrays of 14",
-                    v.len(),
-                    STRIKES * OMEGA_LEN
-                ));
-            }
+            Omega::Flat(v) => return Err(RequestError::OmegaLength { got: v.len() }),
             Omega::PerStrike(v) => v,
         };
         if strikes.len() != STRIKES {
-            return Err(format!(
-                "omega has {} strikes, expected {STRIKES}",
-                strikes.len()
-            ));
+            return Err(RequestError::StrikeCount { got: strikes.len() });
         }
         if let Some((k, s)) = strikes
             .iter()
             .enumerate()
             .find(|(_, s)| s.len() != OMEGA_LEN)
         {
-            return Err(format!(
-                "strike {} has {} numbers, expected {OMEGA_LEN}",
-                k + 1,
-                s.len()
-            ));
+            return Err(RequestError::StrikeLength {
+                strike: k + 1,
+                got: s.len(),
+            });
         }
         Ok(strikes)
     }
 }
 
 /// Evaluates one request line.
-pub fn evaluate_line(task: &mut HockeyTask, line: &str) -> Result<Value, String> {
-    let request: Request = serde_json::from_str(line).map_err(|e| format!("bad request: {e}"))?;
+pub fn evaluate_line(task: &mut HockeyTask, line: &str) -> Result<Value, RequestError> {
+    let request: Request = serde_json::from_str(line)?;
     let strikes = request.omega.strikes()?;
     let mut rng = ChaCha8Rng::seed_from_u64(request.seed);
     let start = match request.start {
         Some(start) if start.iter().all(|v| v.is_finite()) => start,
-        Some(start) => return Err(format!("start {start:?} is not finite")),
+        Some(start) => return Err(RequestError::Start(start)),
         None => task.episode_start(&mut rng),
     };
     task.start_episode(start);
     let mut strike_rewards = Vec::with_capacity(STRIKES);
     for (k, omega) in strikes.iter().enumerate() {
-        let outcome = task
-            .strike(omega)
-            .map_err(|e| format!("strike {}: {e:#}", k + 1))?;
+        let outcome = task.strike(omega).map_err(|error| RequestError::Strike {
+            strike: k + 1,
+            error,
+        })?;
         strike_rewards.push(strike_reward(outcome.min_gap_m));
     }
     let target_final = task.strikes().last().map_or(start, |s| s.target_final_xy_m);
@@ -111,7 +144,7 @@ pub fn evaluate_stream(
             continue;
         }
         let answer = evaluate_line(task, &line)
-            .unwrap_or_else(|error| json!({ "line": n + 1, "error": error }));
+            .unwrap_or_else(|error| json!({ "line": n + 1, "error": error.to_string() }));
         writeln!(output, "{answer}")?;
         output.flush()?;
     }

@@ -9,11 +9,11 @@ use crate::report::StrikePaths;
 use anyhow::{Context, Result};
 use dmp_executor::msg::{as_sent, write_joint_trajectory};
 use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples, urdf_limits};
-use episode_manager::{Task, Transition};
+use episode_manager::{Task, TaskError, Transition};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
 use learner::{InitialPolicy, ModelConfig, ProblemShape, ZoneReward};
-use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig};
+use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig, TrackerError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use simulator::camera::{CameraScene, DepthCamera};
@@ -59,6 +59,17 @@ impl TargetStart {
 }
 
 /// The depth path: a simulated Kinect and the tracker that reads its frames.
+/// Why the simulated camera path gave no state.
+#[derive(Debug, thiserror::Error)]
+pub enum ObserveError {
+    /// The tracker refused the frame.
+    #[error("puck tracker: {0}")]
+    Tracker(#[from] TrackerError),
+    /// The tracker saw no target puck.
+    #[error("the target puck is not visible to the depth camera")]
+    NotVisible,
+}
+
 struct DepthPath {
     camera: DepthCamera,
     tracker: PuckTracker,
@@ -162,7 +173,7 @@ impl HockeyTask {
 
     /// The state the learner sees of a target puck at rest at `true_xy_m` (the control puck at
     /// home): the truth, or what the tracker reads from a rendered depth frame.
-    fn observe(&mut self, true_xy_m: [f64; 2]) -> Result<[f64; 2], String> {
+    fn observe(&mut self, true_xy_m: [f64; 2]) -> Result<[f64; 2], ObserveError> {
         let Some(depth) = self.depth.as_mut() else {
             return Ok(true_xy_m);
         };
@@ -174,13 +185,12 @@ impl HockeyTask {
         depth.time_s += FRAME_INTERVAL_S;
         let output = depth
             .tracker
-            .update(depth.time_s, DepthImage::Millimetres(&image))
-            .map_err(|e| format!("puck tracker: {e}"))?;
+            .update(depth.time_s, DepthImage::Millimetres(&image))?;
         output
             .target
             .visible()
             .map(|state| state.xy_m)
-            .ok_or_else(|| "the target puck is not visible to the depth camera".to_string())
+            .ok_or(ObserveError::NotVisible)
     }
 
     /// Where the following episodes start.
@@ -326,7 +336,7 @@ impl Task for HockeyTask {
         }
     }
 
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError> {
         let start = self.episode_start(rng);
         self.start_episode(start);
         if let Some(depth) = self.depth.as_mut() {
@@ -334,11 +344,15 @@ impl Task for HockeyTask {
             depth.rng = ChaCha8Rng::seed_from_u64(rand::Rng::random(rng));
             depth.time_s = 0.0;
         }
-        Ok(self.observe(start)?.to_vec())
+        Ok(self.observe(start).map_err(TaskError::world)?.to_vec())
     }
 
-    fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, String> {
-        let outcome = self.strike(omega).map_err(|e| format!("{e:#}"))?;
+    fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, TaskError> {
+        // The whole chain in the message: the invalid episode's reason names the limit or the
+        // parser that refused the strike.
+        let outcome = self
+            .strike(omega)
+            .map_err(|e| TaskError::world(format!("{e:#}")))?;
         let (reward, target) = (strike_reward(outcome.min_gap_m), outcome.target_final_xy_m);
         if !self.world.target_in_play() {
             // Out of play: the zone reward is 0 whatever is seen; the learner gets the truth.
@@ -349,7 +363,7 @@ impl Task for HockeyTask {
         }
         Ok(Transition {
             reward,
-            next_state: self.observe(target)?.to_vec(),
+            next_state: self.observe(target).map_err(TaskError::world)?.to_vec(),
         })
     }
 

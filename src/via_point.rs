@@ -18,7 +18,7 @@
 
 use crate::Algorithm;
 use dmp_executor::{Dmp, DmpConfig};
-use episode_manager::{Task, Transition};
+use episode_manager::{Task, TaskError, Transition};
 use learner::{InitialPolicy, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -135,7 +135,7 @@ impl Task for ViaPointTask {
         }
     }
 
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError> {
         let x: f64 = rng.sample(StandardNormal);
         let v: f64 = rng.sample(StandardNormal);
         self.state = [
@@ -146,7 +146,7 @@ impl Task for ViaPointTask {
         Ok(self.state.to_vec())
     }
 
-    fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, String> {
+    fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, TaskError> {
         let segment = self.config.duration / self.primitives() as f64;
         let dmp_config = DmpConfig {
             n_joints: 1,
@@ -158,10 +158,10 @@ impl Task for ViaPointTask {
         let gain = dmp_config.alpha_z * dmp_config.beta_z;
         let (shape, goal) = omega.split_at(self.basis());
         let weights = shape.iter().map(|w| w * gain).collect();
-        let dmp = Dmp::from_weights(dmp_config, weights).map_err(|e| e.to_string())?;
+        let dmp = Dmp::from_weights(dmp_config, weights).map_err(TaskError::world)?;
         let trajectory = dmp
             .rollout(&[self.state[0]], &[self.state[1]], goal, &[0.0])
-            .map_err(|e| e.to_string())?;
+            .map_err(TaskError::world)?;
         let dt = 1.0 / self.config.rate_hz;
         // Rectangle rule: every sample but the last owns one interval.
         let effort: f64 = trajectory

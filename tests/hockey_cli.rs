@@ -257,10 +257,10 @@ fn every_params_file_parses() {
                     node_config::<puck_tracker::adapter::NodeConfig>(&file, "/puck_tracker", None);
                 }
                 "/episode_manager" => {
-                    node_config::<episode_manager::ros::ManagerConfig>(
+                    node_config::<episode_manager::node::ManagerConfig>(
                         &file,
                         "/episode_manager",
-                        Some(episode_manager::ros::DEFAULTS),
+                        Some(episode_manager::node::DEFAULT_PARAMS),
                     );
                 }
                 other => panic!("params/{name}: section {other} belongs to no node"),

@@ -120,6 +120,68 @@ pub enum SetupError {
 /// How far ahead of the last answered episode a command may be (invalid episodes count too).
 pub const MAX_EPISODE_JUMP: u64 = 10_000;
 
+/// Why parameters were refused; its text is the `REJECTED` status's reason.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Refusal {
+    /// The safety stop is engaged.
+    #[error("safety stop engaged")]
+    SafetyStop,
+    /// Not finite, or omega not two values per joint, or no positive duration.
+    #[error("malformed parameters: {0}")]
+    Malformed(hockey_msgs::ValidationError),
+    /// `joint_names` are not exactly the URDF's joints.
+    #[error(
+        "joint_names must be the URDF's joints in any order: missing [{missing}], unknown [{unknown}]"
+    )]
+    JointNames {
+        /// The URDF's joints not named, comma-separated.
+        missing: String,
+        /// Names that are no URDF joint, comma-separated.
+        unknown: String,
+    },
+    /// Not the demonstration's duration.
+    #[error(
+        "duration {given} s is not the demonstration's {expected} s (this executor plays the \
+         demonstration's DMP at its own duration)"
+    )]
+    Duration {
+        /// The message's duration (s).
+        given: f64,
+        /// The demonstration's (s).
+        expected: f64,
+    },
+    /// No joint state yet: the strike would start from an unknown pose.
+    #[error("no {JOINT_STATES_TOPIC} received yet")]
+    NoJointState,
+    /// The latest joint state cannot be used (its reason).
+    #[error("{0}")]
+    ArmUnusable(String),
+    /// The planner or the limits refused (in words, with joint names).
+    #[error("{0}")]
+    Planner(String),
+    /// The rounded trajectory failed the last limit check (in words).
+    #[error("final limit check: {0}")]
+    FinalLimit(String),
+    /// The trajectory does not fit the message.
+    #[error(transparent)]
+    Send(SendError),
+    /// The message to send does not validate.
+    #[error("final message check: {0}")]
+    FinalMessage(hockey_msgs::ValidationError),
+}
+
+/// What to do with a parameters message as it arrives ([`ExecutorNode::on_arrival`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Arrival {
+    /// Written before this executor started: never run it.
+    Stale,
+    /// No joint state yet: hold it for a moment (the first one is usually on its way).
+    HoldForArm,
+    /// Answer it now ([`ExecutorNode::on_parameters`]).
+    Answer,
+}
+
 /// What to do with one parameters message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Response {
@@ -281,6 +343,20 @@ impl ExecutorNode {
         !matches!(self.arm, ArmState::Unknown)
     }
 
+    /// The stale-command rule, a safety rule: a message written (by the DDS source clock, ns)
+    /// before this executor started (`started_ns`) is transient-local history replayed to a
+    /// (re)started executor, a motion meant for an arm state long gone, and is never run; one
+    /// without a source time is taken as live. A live one waits for the first joint state.
+    pub fn on_arrival(&self, sent_ns: Option<i64>, started_ns: i64) -> Arrival {
+        if sent_ns.is_some_and(|sent| sent < started_ns) {
+            Arrival::Stale
+        } else if self.has_heard_the_arm() {
+            Arrival::Answer
+        } else {
+            Arrival::HoldForArm
+        }
+    }
+
     /// Answers one parameters message at time `now` (the status stamp); see the module docs.
     pub fn on_parameters(&mut self, message: &PrimitiveParameters, now: Time) -> Response {
         let key = (message.episode, message.step);
@@ -319,9 +395,9 @@ impl ExecutorNode {
                     status: status(code, reason),
                 }
             }
-            Err(reason) => Response::Answer {
+            Err(refusal) => Response::Answer {
                 trajectory: None,
-                status: status(ExecutorStatus::STATUS_REJECTED, reason),
+                status: status(ExecutorStatus::STATUS_REJECTED, refusal.to_string()),
             },
         }
     }
@@ -330,26 +406,23 @@ impl ExecutorNode {
     fn plan(
         &self,
         message: &PrimitiveParameters,
-    ) -> Result<(JointTrajectory, LimitReport), String> {
+    ) -> Result<(JointTrajectory, LimitReport), Refusal> {
         if self.safety_stop {
-            return Err("safety stop engaged".into());
+            return Err(Refusal::SafetyStop);
         }
-        message
-            .validate()
-            .map_err(|e| format!("malformed parameters: {e}"))?;
+        message.validate().map_err(Refusal::Malformed)?;
         let order = self.omega_order(&message.joint_names)?;
         let duration = self.planner.duration();
         if (message.duration - duration).abs() > DURATION_TOLERANCE_S {
-            return Err(format!(
-                "duration {} s is not the demonstration's {duration} s (this executor plays the \
-                 demonstration's DMP at its own duration)",
-                message.duration
-            ));
+            return Err(Refusal::Duration {
+                given: message.duration,
+                expected: duration,
+            });
         }
         let start = match &self.arm {
             ArmState::Known(positions) => positions,
-            ArmState::Unknown => return Err(format!("no {JOINT_STATES_TOPIC} received yet")),
-            ArmState::Unusable(reason) => return Err(reason.clone()),
+            ArmState::Unknown => return Err(Refusal::NoJointState),
+            ArmState::Unusable(reason) => return Err(Refusal::ArmUnusable(reason.clone())),
         };
         let n = self.joint_names.len();
         let omega: Vec<f64> = order
@@ -360,22 +433,21 @@ impl ExecutorNode {
         let (trajectory, report) = self
             .planner
             .plan(start, &omega, self.mode)
-            .map_err(|e| self.describe_error(&e))?;
+            .map_err(|e| Refusal::Planner(self.describe_error(&e)))?;
         // The last word before the arm: whatever the planner did, check what is sent.
         let rounded = as_sent(trajectory, self.planner.limits()).map_err(|e| match e {
-            SendError::Limits(e) => format!("final limit check: {}", self.describe_error(&e)),
-            e => e.to_string(),
+            SendError::Limits(e) => Refusal::FinalLimit(self.describe_error(&e)),
+            e => Refusal::Send(e),
         })?;
         let sent = to_joint_trajectory(&rounded, &self.joint_names, Time::default())
-            .map_err(|e| e.to_string())?;
-        sent.validate()
-            .map_err(|e| format!("final message check: {e}"))?;
+            .map_err(|e| Refusal::Send(e.into()))?;
+        sent.validate().map_err(Refusal::FinalMessage)?;
         Ok((sent, report))
     }
 
     /// For each URDF joint, its index in `names`; an error unless `names` are exactly the
     /// URDF's joints (they are distinct: the message was validated).
-    fn omega_order(&self, names: &[String]) -> Result<Vec<usize>, String> {
+    fn omega_order(&self, names: &[String]) -> Result<Vec<usize>, Refusal> {
         let order: Option<Vec<usize>> = self
             .joint_names
             .iter()
@@ -391,11 +463,10 @@ impl ExecutorNode {
                         .collect::<Vec<_>>()
                         .join(", ")
                 };
-                Err(format!(
-                    "joint_names must be the URDF's joints in any order: missing [{}], unknown [{}]",
-                    absent(&self.joint_names, names),
-                    absent(names, &self.joint_names)
-                ))
+                Err(Refusal::JointNames {
+                    missing: absent(&self.joint_names, names),
+                    unknown: absent(names, &self.joint_names),
+                })
             }
         }
     }

@@ -25,7 +25,7 @@ use tokio::task::JoinHandle;
 use crate::SafetyLatch;
 use crate::msg::Bool;
 use crate::node::{
-    ExecutorNode, ExecutorParams, JOINT_STATES_TOPIC, PARAMETERS_TOPIC, Response,
+    Arrival, ExecutorNode, ExecutorParams, JOINT_STATES_TOPIC, PARAMETERS_TOPIC, Response,
     SAFETY_STOP_TOPIC, STATUS_TOPIC, TRAJECTORY_TOPIC,
 };
 
@@ -173,20 +173,19 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                 message = ros_common::next_sample(&mut parameter_stream, &parameters) => match message {
                     Some(Ok((message, info))) => {
                         let sent_ns = info.source_timestamp().map(|t| t.to_nanos());
-                        if sent_ns.is_some_and(|sent| sent < started_ns) {
-                            // Transient-local history replayed to this (re)started executor:
-                            // the motion was meant for an arm state long gone. Never run it.
-                            log::warn!(
+                        match logic.on_arrival(sent_ns, started_ns) {
+                            Arrival::Stale => log::warn!(
                                 "{fqn}: episode {} step {}: sent before this executor started: \
                                  ignored as stale",
                                 message.episode,
                                 message.step
-                            );
-                        } else if !logic.has_heard_the_arm() {
-                            // Just started: the first joint state is usually on its way.
-                            held = Some((message, tokio::time::Instant::now() + FIRST_STATE_WAIT));
-                        } else {
-                            answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                            ),
+                            Arrival::HoldForArm => {
+                                held = Some((message, tokio::time::Instant::now() + FIRST_STATE_WAIT));
+                            }
+                            Arrival::Answer => {
+                                answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                            }
                         }
                     }
                     Some(Err(e)) => log::warn!("{fqn}: reading {PARAMETERS_TOPIC}: {e:?}"),

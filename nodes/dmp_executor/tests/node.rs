@@ -4,7 +4,7 @@
 #![cfg(feature = "assets")]
 
 use dmp_executor::msg::round_trip_times;
-use dmp_executor::node::{ExecutorNode, ExecutorParams, Response};
+use dmp_executor::node::{Arrival, ExecutorNode, ExecutorParams, Response};
 use dmp_executor::{LimitMode, PlannerSettings, Trajectory};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{ExecutorStatus, PrimitiveParameters};
@@ -449,4 +449,32 @@ proptest! {
         prop_assert_eq!(decoded(&trajectory), in_process(&planned));
         limits.check(&planned).unwrap();
     }
+}
+
+/// The stale-command rule: what was written before the executor started never moves the arm;
+/// a live command before the first joint state waits for it.
+#[test]
+fn commands_written_before_the_start_are_stale() {
+    let mut n = node(LimitMode::Clamp);
+    let started_ns = 1_000_000_000;
+    assert_eq!(
+        n.on_arrival(Some(started_ns - 1), started_ns),
+        Arrival::Stale
+    );
+    assert_eq!(
+        n.on_arrival(Some(started_ns), started_ns),
+        Arrival::HoldForArm
+    );
+    assert_eq!(n.on_arrival(None, started_ns), Arrival::HoldForArm);
+    n.on_joint_state(&joint_state(&n));
+    assert_eq!(
+        n.on_arrival(Some(started_ns + 5), started_ns),
+        Arrival::Answer
+    );
+    assert_eq!(n.on_arrival(None, started_ns), Arrival::Answer);
+    assert_eq!(
+        n.on_arrival(Some(started_ns - 1), started_ns),
+        Arrival::Stale,
+        "stale even once the arm is heard"
+    );
 }

@@ -3,7 +3,7 @@
 //! a transport). An episode is: reset, K decisions each followed by one primitive's execution and
 //! its step reward, then the final reward. Nothing here knows DDS.
 
-pub mod remote;
+pub mod node;
 #[cfg(feature = "ros")]
 pub mod ros;
 
@@ -23,21 +23,21 @@ pub enum EpisodeError {
     #[error("learner: {0}")]
     Learner(#[from] LearnerError),
     /// The world failed (a timeout, a lost puck, an invalid command).
-    #[error("task step {step}: {message}")]
+    #[error("task step {step}: {error}")]
     Task {
         /// The decision step (0-based) that failed, or the reset as `usize::MAX`.
         step: usize,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (in the message, so not also a `source`).
+        error: TaskError,
     },
     /// The policy could not answer this time (a remote learner timed out or sent garbage): the
     /// episode is invalid, the run goes on.
-    #[error("policy at step {step}: {message}")]
+    #[error("policy at step {step}: {error}")]
     Policy {
         /// The decision step (0-based).
         step: usize,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (in the message, so not also a `source`).
+        error: node::RemoteError,
     },
 }
 
@@ -49,6 +49,25 @@ impl EpisodeError {
             self,
             EpisodeError::Task { .. } | EpisodeError::Policy { .. }
         )
+    }
+}
+
+/// Why a task could not reset its world or run a step: that episode is lost, the run goes on.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum TaskError {
+    /// The world itself (the simulator, an arm, a camera) refused or failed; its own error.
+    #[error(transparent)]
+    World(Box<dyn std::error::Error + Send + Sync>),
+    /// Another node did not answer in time, or answered what cannot be used.
+    #[error(transparent)]
+    Remote(#[from] node::RemoteError),
+}
+
+impl TaskError {
+    /// The world's own error (or its message).
+    pub fn world(error: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
+        TaskError::World(error.into())
     }
 }
 
@@ -69,9 +88,9 @@ pub trait Task {
     /// messages to a remote world); most tasks need not know.
     fn begin_episode(&mut self, _episode: u64) {}
     /// Starts an episode and returns s_1; all randomness of the episode comes from `rng`.
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String>;
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError>;
     /// Executes the primitive with parameters `omega` at step `k` (0-based).
-    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, String>;
+    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, TaskError>;
     /// The final reward r(s_{K+1}).
     fn final_reward(&self, final_state: &[f64]) -> f64;
 }
@@ -133,16 +152,16 @@ pub fn play_episode(
     rng: &mut ChaCha8Rng,
 ) -> Result<EpisodeSample, EpisodeError> {
     let shape = task.shape();
-    let mut state = task.reset(rng).map_err(|message| EpisodeError::Task {
+    let mut state = task.reset(rng).map_err(|error| EpisodeError::Task {
         step: usize::MAX,
-        message,
+        error,
     })?;
     let mut sample = EpisodeSample::with_capacity(shape.steps);
     for k in 0..shape.steps {
         let decision = policy.decide(k, &state)?;
         let transition = task
             .step(k, &decision.omega)
-            .map_err(|message| EpisodeError::Task { step: k, message })?;
+            .map_err(|error| EpisodeError::Task { step: k, error })?;
         sample
             .states
             .push(std::mem::replace(&mut state, transition.next_state));

@@ -31,12 +31,13 @@ use ros_common::ros2_client::{Publisher, Subscription};
 use ros_common::service::{ServiceClient, create_client};
 use ros_common::{Clock, RosArgs, RosNode, qos};
 use serde::Deserialize;
-use simulator::reward::RewardZones;
 use tokio::runtime::Handle;
 use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
 
-use crate::remote::{Inbound, Link, Outbound, RefereeConfig, Timeouts, remote_pair};
+use crate::node::{
+    DEFAULT_PARAMS, Inbound, Link, LinkError, ManagerConfig, Outbound, TargetStartMode, remote_pair,
+};
 use crate::{InvalidEpisode, Outcome, Progress, train_from};
 
 /// Topics and services as written in code (remappable).
@@ -61,61 +62,6 @@ const LINGER: Duration = Duration::from_secs(5);
 const RETRY_DELAY: Duration = Duration::from_millis(500);
 /// The reset service.
 pub const RESET_SERVICE: &str = "/simulator/reset_puck";
-
-/// The node's parameters (`params/episode_manager.yaml`; unknown keys are errors).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ManagerConfig {
-    /// Valid episodes to run; the node exits when they are done.
-    pub episodes: u64,
-    /// Seed of the run: episode e's world comes from `episode_rng(seed, e)`.
-    pub seed: u64,
-    /// Decision steps per episode (strikes).
-    pub steps: usize,
-    /// Dimension of the state (the target puck's x, y).
-    pub state_dim: usize,
-    /// Dimension of one primitive's parameters.
-    pub omega_dim: usize,
-    /// The reward zones.
-    pub reward: RewardZones,
-    /// Who judges the strikes.
-    pub referee: RefereeConfig,
-    /// Wall-clock waits.
-    pub timeouts: Timeouts,
-    /// How long to wait at start for the reset service and the learner (s).
-    pub startup_timeout_s: f64,
-    /// Where the target puck starts: `random` (the world draws it from the reset's seed) or
-    /// `fixed` (always at `fixed_target_start_xy_m`: the paper's real-robot setting).
-    #[serde(default)]
-    pub target_start: TargetStartMode,
-    /// The start of every episode with `target_start: fixed` (m, world frame).
-    #[serde(default = "default_fixed_start")]
-    pub fixed_target_start_xy_m: [f64; 2],
-    /// Where the run's progress is kept (JSON, replaced atomically after every episode); a
-    /// restarted manager continues from it, the episode it interrupted counted invalid.
-    /// Empty: not kept.
-    #[serde(default)]
-    pub progress_file: String,
-    /// Where every valid episode result is appended (JSON lines) before the progress moves on,
-    /// so that a launcher that was down meanwhile can still have them. Empty: not kept.
-    #[serde(default)]
-    pub results_file: String,
-}
-
-/// Where each episode's target puck starts (the `target_start` parameter).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TargetStartMode {
-    /// Drawn by the world from the reset's seed.
-    #[default]
-    Random,
-    /// Always `fixed_target_start_xy_m`.
-    Fixed,
-}
-
-fn default_fixed_start() -> [f64; 2] {
-    [1.2, 0.0]
-}
 
 /// The progress file's content: the progress and the run it belongs to.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
@@ -255,8 +201,11 @@ struct DdsLink {
 }
 
 impl Link for DdsLink {
-    fn send(&mut self, message: Outbound) -> Result<(), String> {
-        let failed = |topic: &str, e: &dyn std::fmt::Debug| format!("publishing on {topic}: {e:?}");
+    fn send(&mut self, message: Outbound) -> Result<(), LinkError> {
+        let failed = |topic: &str, e: &dyn std::fmt::Debug| LinkError::Publish {
+            topic: topic.to_owned(),
+            detail: format!("{e:?}"),
+        };
         match message {
             Outbound::Decision(m) => self
                 .decisions
@@ -293,7 +242,7 @@ impl Link for DdsLink {
         &mut self,
         request: ResetPuckRequest,
         timeout: Duration,
-    ) -> Result<ResetPuckResponse, String> {
+    ) -> Result<ResetPuckResponse, LinkError> {
         let timeout = self.startup.map_or(timeout, |startup| startup.max(timeout));
         let deadline = std::time::Instant::now() + timeout;
         let mut attempt = RESET_RETRY_FIRST.min(timeout);
@@ -304,7 +253,9 @@ impl Link for DdsLink {
                     return Ok(response);
                 }
                 Err(e) if std::time::Instant::now() + attempt > deadline => {
-                    return Err(format!("reset: {e}"));
+                    return Err(LinkError::Reset {
+                        detail: e.to_string(),
+                    });
                 }
                 Err(e) => log::debug!("reset: {e}; retrying"),
             }
@@ -317,9 +268,6 @@ impl Link for DdsLink {
     }
 }
 
-/// The defaults compiled in: `params/episode_manager.yaml`.
-pub const DEFAULTS: &str = include_str!("../../../params/episode_manager.yaml");
-
 /// The node's `main` (see [`ros_common::node_main`]): builds it on the embedded defaults,
 /// runs the episodes, leaves the graph. Ctrl-C or SIGTERM stops it between two messages.
 pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
@@ -331,7 +279,7 @@ pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Resul
     }
     let mut node = RosNode::builder("episode_manager")
         .args(ros_args)
-        .defaults("embedded params/episode_manager.yaml", DEFAULTS)?
+        .defaults("embedded params/episode_manager.yaml", DEFAULT_PARAMS)?
         .build()?;
     let fqn = node.fully_qualified_name();
     log::info!("{fqn}: running in domain {}", node.domain_id());
@@ -358,14 +306,7 @@ pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Resul
 /// are put in `tasks`: abort and await them before shutting `node` down.
 pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow::Result<()> {
     let config: ManagerConfig = node.config()?;
-    config.timeouts.validate().map_err(anyhow::Error::msg)?;
-    config
-        .reward
-        .validate()
-        .context("parameter reward.edges_m")?;
-    if config.episodes == 0 {
-        bail!("parameter 'episodes' must be at least 1");
-    }
+    config.validate()?;
     let fqn = node.fully_qualified_name();
     let (inbox_tx, inbox) = mpsc::unbounded_channel();
     tasks.extend([

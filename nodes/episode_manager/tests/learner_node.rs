@@ -3,7 +3,7 @@
 //! decisions of `train` with the same seed, for time-indexed HiREPS and for the episodic
 //! baseline; and the learner's `Episodic` adapter is bit for bit the `Concatenated` task.
 
-use episode_manager::{EpisodeError, Policy, Task, Transition, train};
+use episode_manager::{EpisodeError, Policy, Task, TaskError, Transition, train};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult};
 use learner::node::{Algorithm, Answer, LearnerNode, NodeConfig, NodeError};
@@ -33,15 +33,15 @@ impl Task for Toy {
         SHAPE
     }
 
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError> {
         self.state = vec![rng.random::<f64>() - 0.5, 0.2 * (rng.random::<f64>() - 0.5)];
         self.fail_at = (rng.random::<f64>() < 0.125).then_some(1);
         Ok(self.state.clone())
     }
 
-    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, String> {
+    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, TaskError> {
         if self.fail_at == Some(k) {
-            return Err("the toy arm stalled".into());
+            return Err(TaskError::world("the toy arm stalled"));
         }
         self.state = vec![
             self.state[0] + 0.2 * omega[0],
@@ -303,21 +303,23 @@ impl<T: Task> Task for Concatenated<T> {
         }
     }
 
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError> {
         self.inner.reset(rng)
     }
 
-    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, String> {
+    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, TaskError> {
         if k != 0 {
-            return Err(format!("the concatenated task has one step, got step {k}"));
+            return Err(TaskError::world(format!(
+                "the concatenated task has one step, got step {k}"
+            )));
         }
         let inner = self.inner.shape();
         if omega.len() != inner.steps * inner.omega_dim {
-            return Err(format!(
+            return Err(TaskError::world(format!(
                 "omega has {} values, expected {}",
                 omega.len(),
                 inner.steps * inner.omega_dim
-            ));
+            )));
         }
         let mut reward = 0.0;
         let mut next_state = Vec::new();

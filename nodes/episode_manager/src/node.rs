@@ -26,7 +26,112 @@ use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;
 use simulator::reward::{RewardZones, strike_reward};
 
-use crate::{EpisodeError, InvalidEpisode, Policy, Task, Transition};
+use crate::{EpisodeError, InvalidEpisode, Policy, Task, TaskError, Transition};
+
+/// What the transport under the remote task could not do.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LinkError {
+    /// A message was not published.
+    #[error("publishing on {topic}: {detail}")]
+    Publish {
+        /// The topic.
+        topic: String,
+        /// The transport's account of it.
+        detail: String,
+    },
+    /// The reset service did not answer.
+    #[error("reset: {detail}")]
+    Reset {
+        /// The transport's account of it.
+        detail: String,
+    },
+}
+
+/// Why the other nodes' part of a step failed: only that episode is lost.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RemoteError {
+    /// The transport failed.
+    #[error(transparent)]
+    Link(#[from] LinkError),
+    /// The world refused the reset.
+    #[error("reset refused: {message}")]
+    ResetRefused {
+        /// The service's reason.
+        message: String,
+    },
+    /// No usable state observation came in time.
+    #[error(
+        "no target puck observation stamped at or after {since_s:.3} s ({after}) within \
+         {timeout_s} s"
+    )]
+    NoObservation {
+        /// The stamp it had to be at or after (s).
+        since_s: f64,
+        /// After what: `after the reset`, `after the strike`.
+        after: &'static str,
+        /// The wait (s).
+        timeout_s: f64,
+    },
+    /// The executor refused the primitive (e.g. beyond the arm's limits in reject mode).
+    #[error("the executor rejected the primitive: {reason}")]
+    Rejected {
+        /// The executor's reason.
+        reason: String,
+    },
+    /// The world moved without a decision (a restarted executor replaying an old command):
+    /// no reward of this episode can be trusted.
+    #[error("a strike ran that was not asked for (step {step}; asked up to {asked_up_to:?})")]
+    UnaskedStrike {
+        /// The strike's step.
+        step: u32,
+        /// The step in flight, if any.
+        asked_up_to: Option<u32>,
+    },
+    /// No strike result came in time.
+    #[error("no strike result for episode {episode} step {step} within {timeout_s} s")]
+    NoStrikeResult {
+        /// The episode.
+        episode: u64,
+        /// The step.
+        step: usize,
+        /// The wait (s).
+        timeout_s: f64,
+    },
+    /// The referee judged the strike invalid.
+    #[error("strike failed: {reason}")]
+    StrikeFailed {
+        /// The referee's reason.
+        reason: String,
+    },
+    /// The learner did not answer in time.
+    #[error("no primitive parameters for episode {episode} step {step} within {timeout_s} s")]
+    NoPrimitive {
+        /// The episode.
+        episode: u64,
+        /// The step.
+        step: usize,
+        /// The wait (s).
+        timeout_s: f64,
+    },
+    /// A message that does not validate.
+    #[error("{what}: {error}")]
+    Malformed {
+        /// Which message: `strike result`, `primitive parameters`.
+        what: &'static str,
+        /// What is wrong with it.
+        error: hockey_msgs::ValidationError,
+    },
+    /// Primitive parameters of the wrong length.
+    #[error("primitive parameters have {got} values, expected {expected}")]
+    PrimitiveLength {
+        /// Values received.
+        got: usize,
+        /// The omega dimension.
+        expected: usize,
+    },
+}
 
 /// A message the episode manager receives.
 #[derive(Debug, Clone, PartialEq)]
@@ -57,7 +162,7 @@ pub enum Outbound {
 /// The transport under the remote task and policy.
 pub trait Link {
     /// Publishes `message`.
-    fn send(&mut self, message: Outbound) -> Result<(), String>;
+    fn send(&mut self, message: Outbound) -> Result<(), LinkError>;
     /// The next received message, or `None` once `timeout` has passed without one.
     fn receive(&mut self, timeout: Duration) -> Option<Inbound>;
     /// Calls the reset service; the error says why there was no answer in `timeout`.
@@ -65,9 +170,99 @@ pub trait Link {
         &mut self,
         request: ResetPuckRequest,
         timeout: Duration,
-    ) -> Result<ResetPuckResponse, String>;
+    ) -> Result<ResetPuckResponse, LinkError>;
     /// The time to stamp outgoing messages with (simulation time under `use_sim_time`).
     fn now(&self) -> Time;
+}
+
+/// The node's parameter file, compiled in so that the node runs without one.
+pub const DEFAULT_PARAMS: &str = include_str!("../../../params/episode_manager.yaml");
+
+/// The node's parameters (`params/episode_manager.yaml`; unknown keys are errors).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManagerConfig {
+    /// Valid episodes to run; the node exits when they are done.
+    pub episodes: u64,
+    /// Seed of the run: episode e's world comes from `episode_rng(seed, e)`.
+    pub seed: u64,
+    /// Decision steps per episode (strikes).
+    pub steps: usize,
+    /// Dimension of the state (the target puck's x, y).
+    pub state_dim: usize,
+    /// Dimension of one primitive's parameters.
+    pub omega_dim: usize,
+    /// The reward zones.
+    pub reward: RewardZones,
+    /// Who judges the strikes.
+    pub referee: RefereeConfig,
+    /// Wall-clock waits.
+    pub timeouts: Timeouts,
+    /// How long to wait at start for the reset service and the learner (s).
+    pub startup_timeout_s: f64,
+    /// Where the target puck starts: `random` (the world draws it from the reset's seed) or
+    /// `fixed` (always at `fixed_target_start_xy_m`: the paper's real-robot setting).
+    #[serde(default)]
+    pub target_start: TargetStartMode,
+    /// The start of every episode with `target_start: fixed` (m, world frame).
+    #[serde(default = "default_fixed_start")]
+    pub fixed_target_start_xy_m: [f64; 2],
+    /// Where the run's progress is kept (JSON, replaced atomically after every episode); a
+    /// restarted manager continues from it, the episode it interrupted counted invalid.
+    /// Empty: not kept.
+    #[serde(default)]
+    pub progress_file: String,
+    /// Where every valid episode result is appended (JSON lines) before the progress moves on,
+    /// so that a launcher that was down meanwhile can still have them. Empty: not kept.
+    #[serde(default)]
+    pub results_file: String,
+}
+
+/// Where each episode's target puck starts (the `target_start` parameter).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetStartMode {
+    /// Drawn by the world from the reset's seed.
+    #[default]
+    Random,
+    /// Always `fixed_target_start_xy_m`.
+    Fixed,
+}
+
+fn default_fixed_start() -> [f64; 2] {
+    [1.2, 0.0]
+}
+
+impl ManagerConfig {
+    /// Checks what the types do not: positive timeouts, valid zones, at least one episode.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        self.timeouts.validate()?;
+        self.reward.validate().map_err(ConfigError::Reward)?;
+        if self.episodes == 0 {
+            return Err(ConfigError::NoEpisodes);
+        }
+        Ok(())
+    }
+}
+
+/// A parameter value the episode manager cannot run with.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A timeout that is not a finite positive number.
+    #[error("{key} = {value}: expected a finite number > 0")]
+    Timeout {
+        /// The parameter.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// Reward zones that are no zones.
+    #[error("parameter reward.edges_m: {0}")]
+    Reward(simulator::SimError),
+    /// Nothing to run.
+    #[error("parameter 'episodes' must be at least 1")]
+    NoEpisodes,
 }
 
 /// How long the manager waits for each answer (wall-clock seconds). A stalled `/clock`, a dead
@@ -98,7 +293,7 @@ impl Default for Timeouts {
 
 impl Timeouts {
     /// Checks that every timeout is finite and positive; the error names the key.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         let keys = [
             ("timeouts.reset_s", self.reset_s),
             ("timeouts.decision_s", self.decision_s),
@@ -106,7 +301,7 @@ impl Timeouts {
             ("timeouts.state_s", self.state_s),
         ];
         match keys.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            Some((key, value)) => Err(format!("{key} = {value}: expected a finite number > 0")),
+            Some(&(key, value)) => Err(ConfigError::Timeout { key, value }),
             None => Ok(()),
         }
     }
@@ -271,7 +466,7 @@ struct Session<L> {
     step_in_flight: Option<u32>,
     /// Something happened that no correct run produces (a strike nobody asked for): the
     /// episode in flight cannot be trusted.
-    anomaly: Option<String>,
+    anomaly: Option<(u32, Option<u32>)>,
     /// Seed of its reset draw.
     reset_seed: u64,
     /// Valid episode results published so far.
@@ -308,10 +503,7 @@ impl<L: Link> Session<L> {
                 if s.episode == self.episode && !asked && self.anomaly.is_none() {
                     // E.g. a restarted executor replaying an old command: the world moved
                     // without a decision, so no reward of this episode can be trusted.
-                    self.anomaly = Some(format!(
-                        "a strike ran that was not asked for (step {}; asked up to {:?})",
-                        s.step, self.step_in_flight
-                    ));
+                    self.anomaly = Some((s.step, self.step_in_flight));
                 }
                 self.strikes.insert((s.episode, s.step), s);
             }
@@ -338,6 +530,12 @@ impl<L: Link> Session<L> {
         }
     }
 
+    /// The strike of this episode that ran unasked, as the error it makes.
+    fn anomaly(&self) -> Option<RemoteError> {
+        self.anomaly
+            .map(|(step, asked_up_to)| RemoteError::UnaskedStrike { step, asked_up_to })
+    }
+
     /// Receives until `found` returns a value or `timeout` passes.
     fn wait_for<T>(
         &mut self,
@@ -357,7 +555,7 @@ impl<L: Link> Session<L> {
     }
 
     /// The first valid target observation stamped at or after `since`; older ones are dropped.
-    fn target_since(&mut self, since: Time, what: &str) -> Result<[f64; 2], String> {
+    fn target_since(&mut self, since: Time, after: &'static str) -> Result<[f64; 2], RemoteError> {
         let timeout = seconds(self.timeouts.state_s);
         self.wait_for(timeout, |session| {
             while let Some(t) = session.targets.pop_front() {
@@ -368,12 +566,10 @@ impl<L: Link> Session<L> {
             }
             None
         })
-        .ok_or_else(|| {
-            format!(
-                "no target puck observation stamped at or after {:.3} s ({what}) within {} s",
-                since.as_secs_f64(),
-                self.timeouts.state_s
-            )
+        .ok_or(RemoteError::NoObservation {
+            since_s: since.as_secs_f64(),
+            after,
+            timeout_s: self.timeouts.state_s,
         })
     }
 
@@ -453,7 +649,7 @@ impl<L: Link> RemoteWorld<L> {
 
     /// Publishes the result of an episode that failed, so that everyone (the recorder, the
     /// launcher) sees it; the learner ignores it.
-    pub fn publish_invalid(&self, invalid: &InvalidEpisode) -> Result<(), String> {
+    pub fn publish_invalid(&self, invalid: &InvalidEpisode) -> Result<(), LinkError> {
         let mut s = self.session.borrow_mut();
         let state_dim = s.shape.state_dim;
         let message = EpisodeResult {
@@ -500,7 +696,7 @@ impl<L: Link> Task for RemoteWorld<L> {
 
     /// Draws the reset seed from the episode's generator (as the in-process hockey task does),
     /// asks for the reset and waits for the first observation after it.
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError> {
         let mut s = self.session.borrow_mut();
         s.reset_seed = rng.random();
         let [x, y] = s.fixed_target_start.unwrap_or_default();
@@ -512,9 +708,15 @@ impl<L: Link> Task for RemoteWorld<L> {
             episode: s.episode,
         };
         let timeout = seconds(s.timeouts.reset_s);
-        let response = s.link.reset_puck(request, timeout)?;
+        let response = s
+            .link
+            .reset_puck(request, timeout)
+            .map_err(RemoteError::from)?;
         if !response.success {
-            return Err(format!("reset refused: {}", response.message));
+            return Err(RemoteError::ResetRefused {
+                message: response.message,
+            }
+            .into());
         }
         s.target_initial = response.position;
         Ok(s.target_since(response.stamp, "after the reset")?.to_vec())
@@ -522,7 +724,7 @@ impl<L: Link> Task for RemoteWorld<L> {
 
     /// Waits for the referee's result of strike `k` (the learner sent the primitive to the
     /// executor itself), then for the state after it.
-    fn step(&mut self, k: usize, _omega: &[f64]) -> Result<Transition, String> {
+    fn step(&mut self, k: usize, _omega: &[f64]) -> Result<Transition, TaskError> {
         let mut s = self.session.borrow_mut();
         let key = (s.episode, k as u32);
         let timeout = seconds(s.timeouts.strike_s);
@@ -538,10 +740,9 @@ impl<L: Link> Task for RemoteWorld<L> {
         let min_duration_s = s.last_primitive_duration_s;
         let answer = s.wait_for(timeout, |s| {
             if let Some(rejection) = s.rejections.remove(&key) {
-                return Some(Err(format!(
-                    "the executor rejected the primitive: {}",
-                    rejection.reason
-                )));
+                return Some(Err(RemoteError::Rejected {
+                    reason: rejection.reason,
+                }));
             }
             match &s.tracked {
                 Some(strike) => strike.settled(&s.referee, min_duration_s).map(|mut r| {
@@ -552,23 +753,29 @@ impl<L: Link> Task for RemoteWorld<L> {
             }
         });
         s.tracked = None;
-        if let Some(anomaly) = s.anomaly.clone() {
-            return Err(anomaly);
+        if let Some(anomaly) = s.anomaly() {
+            return Err(anomaly.into());
         }
         let result = match answer {
             Some(result) => result?,
             None => {
-                return Err(format!(
-                    "no strike result for episode {} step {k} within {} s",
-                    key.0, s.timeouts.strike_s
-                ));
+                return Err(RemoteError::NoStrikeResult {
+                    episode: key.0,
+                    step: k,
+                    timeout_s: s.timeouts.strike_s,
+                }
+                .into());
             }
         };
-        result
-            .validate()
-            .map_err(|e| format!("strike result: {e}"))?;
+        result.validate().map_err(|error| RemoteError::Malformed {
+            what: "strike result",
+            error,
+        })?;
         if !result.valid {
-            return Err(format!("strike failed: {}", result.failure_reason));
+            return Err(RemoteError::StrikeFailed {
+                reason: result.failure_reason,
+            }
+            .into());
         }
         let reward = strike_reward(result.min_distance);
         s.target_in_play = result.target_in_play;
@@ -584,7 +791,9 @@ impl<L: Link> Task for RemoteWorld<L> {
             ..result.clone()
         };
         s.last_strike = Some(result);
-        s.link.send(Outbound::Strike(ours))?;
+        s.link
+            .send(Outbound::Strike(ours))
+            .map_err(RemoteError::from)?;
         Ok(Transition {
             reward,
             next_state: next_state.to_vec(),
@@ -611,16 +820,16 @@ impl<L: Link> RemoteLearner<L> {
 impl<L: Link> Policy for RemoteLearner<L> {
     fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
         let mut s = self.session.borrow_mut();
-        let policy_error = |message: String| EpisodeError::Policy { step: k, message };
+        let policy_error = |error: RemoteError| EpisodeError::Policy { step: k, error };
         // File what has arrived while the previous step is still the one in flight, so that a
         // strike nobody asked for is seen as such.
         while let Some(message) = s.link.receive(Duration::ZERO) {
             s.file(message);
         }
-        if let Some(anomaly) = s.anomaly.clone() {
+        if let Some(anomaly) = s.anomaly() {
             return Err(EpisodeError::Task {
                 step: k,
-                message: anomaly,
+                error: anomaly.into(),
             });
         }
         s.step_in_flight = Some(k as u32);
@@ -634,26 +843,30 @@ impl<L: Link> Policy for RemoteLearner<L> {
         let key = (request.episode, request.step);
         s.link
             .send(Outbound::Decision(request))
-            .map_err(policy_error)?;
+            .map_err(|e| policy_error(e.into()))?;
         let timeout = seconds(s.timeouts.decision_s);
         let omega_dim = s.shape.omega_dim;
         let primitive = s
             .wait_for(timeout, |s| s.primitives.remove(&key))
             .ok_or_else(|| {
-                policy_error(format!(
-                    "no primitive parameters for episode {} step {k} within {} s",
-                    key.0, s.timeouts.decision_s
-                ))
+                policy_error(RemoteError::NoPrimitive {
+                    episode: key.0,
+                    step: k,
+                    timeout_s: s.timeouts.decision_s,
+                })
             })?;
-        primitive
-            .validate()
-            .map_err(|e| policy_error(format!("primitive parameters: {e}")))?;
+        primitive.validate().map_err(|error| {
+            policy_error(RemoteError::Malformed {
+                what: "primitive parameters",
+                error,
+            })
+        })?;
         s.last_primitive_duration_s = primitive.duration;
         if primitive.omega.len() != omega_dim {
-            return Err(policy_error(format!(
-                "primitive parameters have {} values, expected {omega_dim}",
-                primitive.omega.len()
-            )));
+            return Err(policy_error(RemoteError::PrimitiveLength {
+                got: primitive.omega.len(),
+                expected: omega_dim,
+            }));
         }
         Ok(Decision {
             option: primitive.option as usize,
@@ -693,7 +906,10 @@ impl<L: Link> Policy for RemoteLearner<L> {
         s.last_published = Some(message.clone());
         s.link
             .send(Outbound::Episode(message))
-            .map_err(|message| EpisodeError::Policy { step, message })?;
+            .map_err(|e| EpisodeError::Policy {
+                step,
+                error: e.into(),
+            })?;
         s.episodes_recorded += 1;
         Ok(None)
     }
@@ -743,13 +959,13 @@ mod tests {
             SHAPE
         }
 
-        fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, String> {
+        fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError> {
             self.target = start_from_seed(rng.random());
             self.in_play = true;
             Ok(self.target.to_vec())
         }
 
-        fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, String> {
+        fn step(&mut self, _k: usize, omega: &[f64]) -> Result<Transition, TaskError> {
             let (next, gap, in_play) = toy_strike(self.target, omega);
             self.target = next;
             self.in_play = in_play;
@@ -909,18 +1125,12 @@ mod tests {
     }
 
     impl Link for FakeNodes {
-        fn send(&mut self, message: Outbound) -> Result<(), String> {
+        fn send(&mut self, message: Outbound) -> Result<(), LinkError> {
             match &message {
                 Outbound::Decision(request) => self.pending.push(request.clone()),
                 Outbound::Episode(result) if result.valid => {
                     let k = result.options.len();
-                    let sample = EpisodeSample {
-                        states: result.states.chunks(2).map(<[f64]>::to_vec).collect(),
-                        options: result.options.iter().map(|&o| o as usize).collect(),
-                        omegas: result.omegas.chunks(2).map(<[f64]>::to_vec).collect(),
-                        step_rewards: result.strike_rewards.clone(),
-                        final_reward: result.zone_reward,
-                    };
+                    let sample = learner::msg::episode_sample(result);
                     assert_eq!(sample.omegas.len(), k);
                     self.learner.record(sample).unwrap();
                     self.recorded += 1;
@@ -940,7 +1150,7 @@ mod tests {
             &mut self,
             request: ResetPuckRequest,
             _timeout: Duration,
-        ) -> Result<ResetPuckResponse, String> {
+        ) -> Result<ResetPuckResponse, LinkError> {
             self.target = start_from_seed(request.seed);
             self.episode = request.episode;
             self.strikes = 0;
@@ -1111,6 +1321,45 @@ mod tests {
             strike_s: 0.0,
             ..Timeouts::default()
         };
-        assert!(bad.validate().unwrap_err().contains("timeouts.strike_s"));
+        let message = bad.validate().unwrap_err().to_string();
+        assert!(message.contains("timeouts.strike_s"), "{message}");
+    }
+
+    /// The manager's parameters as the node reads them: the shipped file, then `-p` rules.
+    fn manager_config(rules: &[&str]) -> ManagerConfig {
+        let defaults = ros_common::ParamFile::parse("params/episode_manager.yaml", DEFAULT_PARAMS)
+            .expect("the shipped file parses");
+        let argv = ["episode_manager", "--ros-args"]
+            .into_iter()
+            .chain(rules.iter().copied());
+        let (args, _) = ros_common::RosArgs::parse(argv).expect("the rules parse");
+        ros_common::NodeParams::resolve("/episode_manager", &[defaults], args.params())
+            .deserialize()
+            .expect("the parameters fit ManagerConfig")
+    }
+
+    #[test]
+    fn the_shipped_parameters_make_a_valid_configuration() {
+        let config = manager_config(&[]);
+        config.validate().expect("the shipped values are valid");
+        assert_eq!(config.steps, 3);
+        assert_eq!(config.reward, zones());
+        assert_eq!(config.target_start, TargetStartMode::Random);
+        assert_eq!(config.referee.source, RefereeSource::Simulator);
+    }
+
+    #[test]
+    fn an_unusable_configuration_is_named() {
+        for (rules, named) in [
+            (&["-p", "episodes:=0"][..], "'episodes'"),
+            (&["-p", "timeouts.decision_s:=-1.0"], "timeouts.decision_s"),
+            (&["-p", "reward.edges_m:=[2.0, 1.0]"], "reward.edges_m"),
+        ] {
+            let message = manager_config(rules).validate().unwrap_err().to_string();
+            assert!(message.contains(named), "{rules:?}: {message}");
+        }
+        let fixed = manager_config(&["-p", "target_start:=fixed"]);
+        assert_eq!(fixed.target_start, TargetStartMode::Fixed);
+        assert_eq!(fixed.fixed_target_start_xy_m, [1.2, 0.0]);
     }
 }
