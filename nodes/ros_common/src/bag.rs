@@ -99,7 +99,7 @@ pub enum BagError {
         path: PathBuf,
         /// The name rule broken.
         #[source]
-        source: crate::Error,
+        source: ros_config::Error,
     },
     /// rosbag2 keeps one type and QoS per topic.
     #[error("{path}: topic {topic} is in the bag already")]

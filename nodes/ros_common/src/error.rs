@@ -5,69 +5,23 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// An argument inside `--ros-args` that is no ROS flag at all.
-    #[error(
-        "--ros-args: unknown argument '{flag}' (known flags: -r/--remap, -p/--param, \
-         --params-file, --log-level, --enable-rosout-logs, --disable-rosout-logs; end the ROS \
-         arguments with '--')"
-    )]
-    UnknownRosArg {
-        /// The argument as given.
-        flag: String,
+    /// A bad `--ros-args` argument, name, parameter file or parameter (see [`ros_config::Error`]).
+    #[error(transparent)]
+    Config(#[from] ros_config::Error),
+    /// Arguments outside `--ros-args` given to a node that takes none.
+    #[error("unexpected arguments {args:?}: node options go after --ros-args (-p name:=value)")]
+    UnexpectedArgs {
+        /// The arguments after the program name.
+        args: Vec<String>,
     },
-    /// A flag rcl knows that this crate does not implement.
-    #[error("--ros-args: '{flag}' is an rcl flag that ros_common does not support")]
-    UnsupportedRosArg {
-        /// The flag as given.
-        flag: String,
-    },
-    /// A `--ros-args` flag at the end of the arguments, without its value.
-    #[error("--ros-args: '{flag}' needs a value after it")]
-    MissingRosArgValue {
-        /// The flag as given.
-        flag: String,
-    },
-    /// A `--ros-args` rule that does not parse.
-    #[error("--ros-args {flag} '{rule}': {reason}")]
-    InvalidRosArg {
-        /// The flag (`-r`, `-p`, `--log-level`).
-        flag: String,
-        /// The rule after the flag.
-        rule: String,
-        /// What is wrong with it.
+    /// A node's task panicked or was cancelled.
+    #[error("{fqn}: the node's task failed: {reason}")]
+    TaskFailed {
+        /// The node's fully qualified name.
+        fqn: String,
+        /// tokio's join error.
         reason: String,
     },
-    /// An invalid topic or service name, node name or namespace.
-    #[error("invalid {kind} '{name}': {reason}")]
-    InvalidName {
-        /// What the name names: "topic name", "node name", "namespace", ...
-        kind: &'static str,
-        /// The name as given.
-        name: String,
-        /// The ROS naming rule it breaks.
-        reason: String,
-    },
-    /// A parameter file that cannot be read.
-    #[error("{path}: cannot read parameter file: {source}")]
-    ParamFileRead {
-        /// The path as given to `--params-file`.
-        path: String,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// A parameter file, or a `-p` value, that is not valid ROS 2 parameter YAML.
-    #[error("{location}: {reason}")]
-    ParamSyntax {
-        /// `file:line`, or the `-p` rule.
-        location: String,
-        /// What is wrong there.
-        reason: String,
-    },
-    /// The node's effective parameters do not fit its configuration struct (unknown key, wrong
-    /// type, missing key). The message names the key and where its value came from.
-    #[error("{0}")]
-    Config(String),
     /// A `ROS_DOMAIN_ID` (or a domain given in code) that is no valid DDS domain.
     #[error("{origin}='{value}': {reason}")]
     DomainId {

@@ -1,10 +1,10 @@
 //! The ROS 2 plumbing shared by the hockey-hireps nodes (learner, dmp_executor, simulator,
 //! puck_tracker, episode_manager), on ros2-client 0.12 (RustDDS, Jazzy):
 //!
-//! - [`args`]: `--ros-args` (`-r`, `-p`, `--params-file`, `--log-level`), as rcl parses them;
-//! - [`params`]: ROS 2 parameter YAML, the effective parameters of one node, and its typed
-//!   configuration struct with unknown keys rejected;
-//! - [`names`]: name validation, expansion (`relative`, `/absolute`, `~/private`) and remapping;
+//! - [`args`], [`params`], [`names`]: re-exported from the `ros_config` crate (no DDS there):
+//!   `--ros-args` as rcl parses them; ROS 2 parameter YAML, the effective parameters of one
+//!   node and its typed configuration struct with unknown keys rejected; name validation,
+//!   expansion (`relative`, `/absolute`, `~/private`) and remapping;
 //! - [`qos`]: the project's QoS profiles and which topic uses which;
 //! - [`clock`]: the [`Clock`] that node logic takes (wall clock, or `/clock` under
 //!   `use_sim_time`);
@@ -42,31 +42,28 @@
 //! # }
 //! ```
 
-pub mod args;
 pub mod bag;
 pub mod clock;
 mod error;
 mod main_support;
-pub mod names;
 mod network;
 mod node;
-pub mod params;
 pub mod qos;
 pub mod recorder;
 mod sample;
 pub mod service;
 
-pub use args::RosArgs;
 pub use clock::{Clock, SimClock, WallClock};
 pub use error::{Error, Result};
 pub use main_support::{TaskEnd, node_main, node_main_with_args, serve};
-pub use names::NameResolver;
 pub use network::{assert_loopback_only_network, network_interfaces};
 pub use node::{
     MAX_DOMAIN_ID, RosNode, RosNodeBuilder, announce_type_hash, domain_id_from_env,
     message_type_name, parse_domain_id, shutdown_signal,
 };
-pub use params::{NodeParams, ParamFile, ParamValue};
+pub use ros_config::{
+    NameResolver, NodeParams, ParamFile, ParamValue, RosArgs, args, names, params,
+};
 /// The ros2-client crate this one is built on, for what [`RosNode`] does not wrap.
 pub use ros2_client;
 pub use sample::{FALLBACK_POLL, next_sample};

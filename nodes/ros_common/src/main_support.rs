@@ -174,10 +174,9 @@ where
     E: From<Error>,
 {
     if own_args.len() > 1 {
-        return Err(Error::Config(format!(
-            "unexpected arguments {:?}: node options go after --ros-args (-p name:=value)",
-            &own_args[1..]
-        ))
+        return Err(Error::UnexpectedArgs {
+            args: own_args[1..].to_vec(),
+        }
         .into());
     }
     let mut node = builder.build()?;
@@ -193,7 +192,11 @@ where
         }
         ended = &mut task => match ended {
             Ok(end) => end.into_result(),
-            Err(e) => Err(Error::Config(format!("{fqn}: the node's task failed: {e}")).into()),
+            Err(e) => Err(Error::TaskFailed {
+                fqn,
+                reason: e.to_string(),
+            }
+            .into()),
         },
     };
     node.shutdown().await;

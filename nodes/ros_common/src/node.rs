@@ -317,7 +317,7 @@ impl RosNode {
 
     /// The node's typed configuration, from its parameters (unknown keys are errors).
     pub fn config<T: DeserializeOwned>(&self) -> Result<T> {
-        self.params.deserialize()
+        Ok(self.params.deserialize()?)
     }
 
     /// The clock to inject into node logic: the `/clock` time with `use_sim_time`, else the
@@ -350,7 +350,7 @@ impl RosNode {
         let resolved = self.names.resolve_topic(name)?;
         let type_name = message_type_name::<M>()?;
         announce_type_hash::<M>();
-        let ros_name = Name::parse(&resolved).map_err(|e| Error::InvalidName {
+        let ros_name = Name::parse(&resolved).map_err(|e| ros_config::Error::InvalidName {
             kind: "topic name",
             name: resolved.clone(),
             reason: e.to_string(),

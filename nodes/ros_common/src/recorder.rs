@@ -137,7 +137,11 @@ impl Recorder {
         topic: &str,
         qos: &QosProfile,
     ) -> Result<(), RecorderError> {
-        let resolved = self.node.names().resolve_topic(topic)?;
+        let resolved = self
+            .node
+            .names()
+            .resolve_topic(topic)
+            .map_err(crate::Error::from)?;
         let subscription = self.node.create_subscription::<M>(topic, qos)?;
         let id = self
             .bag

@@ -67,7 +67,7 @@ fn service_type<S: RosService>() -> Result<ServiceTypeName> {
 /// The service name written `name` in code, resolved and remapped, as ros2-client takes it.
 fn service_name(node: &RosNode, name: &str) -> Result<(Name, String)> {
     let resolved = node.names().resolve_service(name)?;
-    let parsed = Name::parse(&resolved).map_err(|e| Error::InvalidName {
+    let parsed = Name::parse(&resolved).map_err(|e| ros_config::Error::InvalidName {
         kind: "service name",
         name: resolved.clone(),
         reason: e.to_string(),

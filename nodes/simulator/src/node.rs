@@ -511,7 +511,7 @@ mod tests {
             argv.extend(["-p", rule]);
         }
         let (args, _) = RosArgs::parse(argv)?;
-        NodeParams::resolve("/simulator", &[file], args.params()).deserialize()
+        Ok(NodeParams::resolve("/simulator", &[file], args.params()).deserialize()?)
     }
 
     fn node(extra: &[&str]) -> SimulatorNode {

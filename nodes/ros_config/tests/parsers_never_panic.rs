@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 
 use proptest::prelude::*;
-use ros_common::names::{self, NameResolver};
-use ros_common::{NodeParams, ParamFile, ParamValue, RosArgs};
+use ros_config::names::{self, NameResolver};
+use ros_config::{NodeParams, ParamFile, ParamValue, RosArgs};
 
 /// Arguments mixing ROS flags with rule-like and arbitrary strings.
 fn arg() -> impl Strategy<Value = String> {
