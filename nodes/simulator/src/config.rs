@@ -1,15 +1,19 @@
 //! Physical parameters of the hockey world, every one with its unit in its name.
 //!
-//! The file format is a ROS 2 parameter YAML file: the `simulator` node's section
-//! (`simulator: ros__parameters: ...`, also `/simulator`) is read and other nodes' sections are
-//! skipped. Unknown keys inside the section are errors that name the key and its line.
-//! `params/simulator.yaml` holds the calibrated values.
+//! The file format is a ROS 2 parameter YAML file, read with `ros_config` exactly as the nodes
+//! read theirs: the parameters of the node `/simulator` (its section `simulator:` or
+//! `/simulator:`, and the wildcard sections such as `/**` that match it) are merged and
+//! deserialised, other nodes' sections are skipped. A key that is no parameter here is an
+//! error that names it with the file and line it came from; a value out of its physical range
+//! is one of [`SimulatorConfig::validate`]. `params/simulator.yaml` holds the calibrated values.
+//!
+//! The `simulator` node reads the same keys from its effective parameters (its embedded
+//! defaults, `--params-file` and `-p`), as [`crate::node::NodeConfig`].
 
-use std::fmt;
 use std::path::Path;
 
-use serde::de::{self, IgnoredAny, MapAccess, Visitor};
-use serde::{Deserialize, Deserializer, Serialize};
+use ros_config::{NodeParams, ParamFile};
+use serde::{Deserialize, Serialize};
 
 use crate::error::SimError;
 use crate::kinematics::JointVector;
@@ -17,6 +21,13 @@ use crate::reward::RewardZones;
 
 /// The ROS 2 node name whose parameter section holds this configuration.
 pub const NODE_NAME: &str = "simulator";
+
+/// The fully qualified name of that node, whose parameters [`SimulatorConfig::from_ros_yaml`]
+/// reads.
+pub const NODE_FQN: &str = "/simulator";
+
+/// How [`SimulatorConfig::from_ros_yaml`] labels its text in messages (`LABEL:line: ...`).
+pub const TEXT_LABEL: &str = "parameter YAML";
 
 /// All physical parameters of the simulated hockey world.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -146,20 +157,45 @@ pub struct StrikeConfig {
 }
 
 impl SimulatorConfig {
-    /// Reads a ROS 2 parameter YAML file (see the module docs).
+    /// Reads a ROS 2 parameter YAML file (see the module docs); messages name it by `path`.
     pub fn from_file(path: &Path) -> Result<Self, SimError> {
         let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_ros_yaml(&text)
+        Self::from_param_file(&ParamFile::parse(path.display().to_string(), &text)?)
     }
 
-    /// Parses ROS 2 parameter YAML text (see the module docs) and validates the values.
+    /// Parses ROS 2 parameter YAML text (see the module docs) and validates the values;
+    /// messages name the text [`TEXT_LABEL`].
     pub fn from_ros_yaml(text: &str) -> Result<Self, SimError> {
-        let SimulatorSection(config) = serde_yaml::from_str(text)?;
+        Self::from_param_file(&ParamFile::parse(TEXT_LABEL, text)?)
+    }
+
+    /// The configuration from one node's effective parameters (e.g. [`NodeParams::load`] with
+    /// `-p` rules), validated. Every parameter must be one of this struct's: a node's own keys
+    /// are errors here (the `simulator` node reads them into [`crate::node::NodeConfig`]).
+    pub fn from_params(params: &NodeParams) -> Result<Self, SimError> {
+        let config: Self = params.deserialize()?;
         config.validate()?;
         Ok(config)
+    }
+
+    /// The `/simulator` parameters of one file.
+    fn from_param_file(file: &ParamFile) -> Result<Self, SimError> {
+        let params = NodeParams::resolve(NODE_FQN, std::slice::from_ref(file), &[]);
+        if params.iter().next().is_none() {
+            let sections: Vec<&str> = file.section_names().collect();
+            return Err(SimError::NoSimulatorSection {
+                file: file.path().to_owned(),
+                sections: if sections.is_empty() {
+                    "none".to_owned()
+                } else {
+                    sections.join(", ")
+                },
+            });
+        }
+        Self::from_params(&params)
     }
 
     /// Checks every value against its physical range.
@@ -291,51 +327,6 @@ impl SimulatorConfig {
     }
 }
 
-/// The `ros__parameters` block of the simulator node.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct NodeSection {
-    #[serde(rename = "ros__parameters")]
-    parameters: SimulatorConfig,
-}
-
-/// A whole ROS 2 parameter file, keeping only the simulator node's section.
-struct SimulatorSection(SimulatorConfig);
-
-impl<'de> Deserialize<'de> for SimulatorSection {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct FileVisitor;
-
-        impl<'de> Visitor<'de> for FileVisitor {
-            type Value = SimulatorSection;
-
-            fn expecting(&self, formatter: &mut fmt::Formatter) -> fmt::Result {
-                write!(
-                    formatter,
-                    "a ROS 2 parameter file with a `{NODE_NAME}` section"
-                )
-            }
-
-            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
-                let mut config = None;
-                while let Some(node) = map.next_key::<String>()? {
-                    if node.trim_start_matches('/') == NODE_NAME {
-                        let section: NodeSection = map.next_value()?;
-                        config = Some(section.parameters);
-                    } else {
-                        map.next_value::<IgnoredAny>()?;
-                    }
-                }
-                config
-                    .map(SimulatorSection)
-                    .ok_or_else(|| de::Error::missing_field(NODE_NAME))
-            }
-        }
-
-        deserializer.deserialize_map(FileVisitor)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -354,13 +345,25 @@ mod tests {
         assert_eq!(config.reward.edges_m, [1.4, 1.8, 2.2, 2.6]);
     }
 
+    /// The 1-based line of the first line of `text` that contains `what`.
+    fn line_of(text: &str, what: &str) -> usize {
+        1 + text
+            .lines()
+            .position(|l| l.contains(what))
+            .expect("in the text")
+    }
+
     #[test]
-    fn unknown_keys_are_rejected_by_name() {
+    fn unknown_keys_are_rejected_by_name_file_and_line() {
         let text = params_text().replace("rest_speed_m_per_s:", "rest_sped_m_per_s:");
         let message = SimulatorConfig::from_ros_yaml(&text)
             .unwrap_err()
             .to_string();
-        assert!(message.contains("rest_sped_m_per_s"), "{message}");
+        let line = line_of(&text, "rest_sped_m_per_s");
+        let at = format!(
+            "{TEXT_LABEL}:{line}: /simulator: unknown parameter 'strike.rest_sped_m_per_s'"
+        );
+        assert!(message.contains(&at), "{message}");
         let text = params_text().replace(
             "  ros__parameters:\n",
             "  ros__parameters:\n    colour: red\n",
@@ -368,7 +371,30 @@ mod tests {
         let message = SimulatorConfig::from_ros_yaml(&text)
             .unwrap_err()
             .to_string();
-        assert!(message.contains("colour"), "{message}");
+        let line = line_of(&text, "colour");
+        assert!(
+            message.contains(&format!(
+                "{TEXT_LABEL}:{line}: /simulator: unknown parameter 'colour'"
+            )),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn a_file_is_named_by_its_path() {
+        let dir = std::env::temp_dir().join(format!("simulator-config-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("simulator.yaml");
+        let text = params_text().replace("mass_kg: 0.16", "mass_kg: heavy");
+        std::fs::write(&path, &text).unwrap();
+        let message = SimulatorConfig::from_file(&path).unwrap_err().to_string();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let at = format!(
+            "{}:{}: /simulator: parameter 'puck.mass_kg': expected f64",
+            path.display(),
+            line_of(&text, "mass_kg")
+        );
+        assert!(message.contains(&at), "{message}");
     }
 
     #[test]
@@ -382,7 +408,24 @@ mod tests {
         let message = SimulatorConfig::from_ros_yaml("learner:\n  ros__parameters: {}\n")
             .unwrap_err()
             .to_string();
-        assert!(message.contains("simulator"), "{message}");
+        assert_eq!(
+            message,
+            format!(
+                "{TEXT_LABEL}: no parameters for node /simulator (the file's node sections: \
+                 /learner); they go under `simulator: ros__parameters:`"
+            )
+        );
+    }
+
+    /// As for every node: `/**` sections apply, and `use_sim_time` is always accepted.
+    #[test]
+    fn wildcard_sections_apply() {
+        let text = format!(
+            "/**:\n  ros__parameters:\n    use_sim_time: true\n    puck: {{mass_kg: 0.2}}\n{}",
+            params_text().replace("      mass_kg: 0.16\n", "")
+        );
+        let config = SimulatorConfig::from_ros_yaml(&text).unwrap();
+        assert_eq!(config.puck.mass_kg, 0.2);
     }
 
     #[test]

@@ -22,10 +22,22 @@ pub enum SimError {
     /// The URDF parses but does not describe the hockey robot this simulator needs.
     #[error("URDF is not a usable hockey robot: {0}")]
     UrdfModel(String),
-    /// The configuration YAML does not parse or has an unknown or missing key
-    /// (the message names the key and its line).
+    /// The configuration is not valid ROS 2 parameter YAML, or has an unknown, mistyped or
+    /// missing key (the message names the key and the file and line, or `-p` rule, of its
+    /// value).
     #[error("configuration does not parse: {0}")]
-    ConfigParse(#[from] serde_yaml::Error),
+    ConfigParse(#[from] ros_config::Error),
+    /// A parameter file without any parameter for the `simulator` node.
+    #[error(
+        "{file}: no parameters for node /simulator (the file's node sections: {sections}); \
+         they go under `simulator: ros__parameters:`"
+    )]
+    NoSimulatorSection {
+        /// The file, as labelled.
+        file: String,
+        /// Its node sections, normalised (`/learner, /**`), or `none`.
+        sections: String,
+    },
     /// A configuration value is out of its physical range.
     #[error("configuration value `{key}` = {value} is invalid: {reason}")]
     ConfigValue {

@@ -10,7 +10,8 @@
 //! - [`reward`]: the task's rewards as pure functions.
 //! - [`Demonstration`]: the recorded hitting motion `params/demonstration.csv` and its omega.
 //! - [`TrajectoryArm`]: the seam where a real arm replaces the simulator.
-//! - [`SimulatorConfig`]: every physical parameter, from `params/simulator.yaml`.
+//! - [`SimulatorConfig`]: every physical parameter, from `params/simulator.yaml` (ROS 2
+//!   parameter YAML, read with `ros_config` as the nodes read theirs).
 //! - [`msg`] and [`node`]: the `simulator` ROS 2 node's message conversions and logic, still
 //!   without DDS; the DDS runner is the `ros` module (feature `ros`, the `simulator` binary).
 //!

@@ -68,6 +68,12 @@ pub const RESET_SERVICE: &str = "~/reset_puck";
 /// The node's parameters: the [`SimulatorConfig`] keys of `params/simulator.yaml` (all
 /// required) plus the node's own keys (optional, defaults below).
 ///
+/// The DDS runner deserialises it from the node's effective parameters, as every node of the
+/// set does (`RosNode::config`): the embedded `params/simulator.yaml`
+/// ([`assets::SIMULATOR_PARAMS_LABEL`]), then each `--params-file`, then the `-p` rules. So an
+/// override of a physical key (`-p puck.mass_kg:=0.2`) reaches the world that
+/// [`SimulatorNode::new`] builds from [`NodeConfig::simulator_config`].
+///
 /// ```yaml
 /// simulator:
 ///   ros__parameters:
@@ -498,20 +504,27 @@ impl SimulatorNode {
 #[cfg(test)]
 mod tests {
     use hockey_msgs::trajectory_msgs::JointTrajectoryPoint;
-    use ros_common::{NodeParams, ParamFile, RosArgs};
+    use ros_config::{NodeParams, ParamFile, RosArgs};
 
     use super::*;
     use crate::demonstration::Demonstration;
     use crate::msg::{WORLD_FRAME_ID, trajectory_to_msg};
 
-    fn params(extra: &[&str]) -> Result<NodeConfig, ros_common::Error> {
-        let file = ParamFile::parse("embedded params/simulator.yaml", assets::SIMULATOR_PARAMS)?;
-        let mut argv = vec!["--ros-args"];
+    /// The node's effective parameters as `ros::run_node` has `RosNodeBuilder::build` load
+    /// them: the embedded defaults, then the `--params-file`s and `-p` rules of `args`.
+    fn node_params(args: &RosArgs) -> Result<NodeParams, ros_config::Error> {
+        let defaults = ParamFile::parse(assets::SIMULATOR_PARAMS_LABEL, assets::SIMULATOR_PARAMS)?;
+        NodeParams::load("/simulator", &[defaults], args)
+    }
+
+    /// The node's configuration with `-p` rules, as `RosNode::config` deserialises it.
+    fn params(extra: &[&str]) -> Result<NodeConfig, ros_config::Error> {
+        let mut argv = vec!["simulator", "--ros-args"];
         for rule in extra {
             argv.extend(["-p", rule]);
         }
         let (args, _) = RosArgs::parse(argv)?;
-        Ok(NodeParams::resolve("/simulator", &[file], args.params()).deserialize()?)
+        node_params(&args)?.deserialize()
     }
 
     fn node(extra: &[&str]) -> SimulatorNode {
@@ -565,6 +578,47 @@ mod tests {
             SimulatorNode::new(bad),
             Err(SimError::ConfigValue {
                 key: "clock_period_s",
+                ..
+            })
+        ));
+    }
+
+    /// `-p` and `--params-file` reach the physics of the world the node builds the same way
+    /// as the node's own keys, and [`SimulatorConfig::from_params`] reads the same values.
+    #[test]
+    fn overrides_reach_the_physics_of_the_world() {
+        let dir = std::env::temp_dir().join(format!("simulator-params-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("puck.yaml");
+        std::fs::write(
+            &file,
+            "/**:\n  ros__parameters:\n    puck: {mass_kg: 0.2}\n",
+        )
+        .unwrap();
+        let argv = [
+            "simulator",
+            "--ros-args",
+            "--params-file",
+            file.to_str().unwrap(),
+            "-p",
+            "physics.solver_iterations:=8",
+        ];
+        let (args, _) = RosArgs::parse(argv).unwrap();
+        let effective = node_params(&args).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        let node = SimulatorNode::new(effective.deserialize().unwrap()).unwrap();
+        let physics = node.world().config();
+        assert_eq!(physics.physics.solver_iterations, 8);
+        assert_eq!(physics.puck.mass_kg, 0.2);
+        let shipped = SimulatorConfig::from_ros_yaml(assets::SIMULATOR_PARAMS).unwrap();
+        assert_eq!(physics.physics.rate_hz, shipped.physics.rate_hz);
+        assert_eq!(physics.contacts, shipped.contacts);
+        assert_eq!(&SimulatorConfig::from_params(&effective).unwrap(), physics);
+        let zero = params(&["physics.solver_iterations:=0"]).unwrap();
+        assert!(matches!(
+            SimulatorNode::new(zero),
+            Err(SimError::ConfigValue {
+                key: "physics.solver_iterations",
                 ..
             })
         ));

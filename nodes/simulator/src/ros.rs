@@ -125,7 +125,7 @@ async fn off_runtime<T: Send + 'static>(
 pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
     let builder = RosNode::builder("simulator")
         .defaults(
-            "embedded params/simulator.yaml",
+            crate::assets::SIMULATOR_PARAMS_LABEL,
             crate::assets::SIMULATOR_PARAMS,
         )?
         .args(ros_args);

@@ -45,7 +45,7 @@ where
 async fn reset_and_strike_over_dds_match_the_in_process_world() -> anyhow::Result<()> {
     ros_common::assert_loopback_only_network();
     let mut simulator_node = RosNode::builder("simulator")
-        .defaults("embedded params/simulator.yaml", assets::SIMULATOR_PARAMS)?
+        .defaults(assets::SIMULATOR_PARAMS_LABEL, assets::SIMULATOR_PARAMS)?
         .domain_id(DOMAIN)
         .build()?;
     let config: NodeConfig = simulator_node.config()?;
