@@ -26,6 +26,7 @@ use serde_json::Value;
 
 mod common;
 use common::{NODES, NodeSet, log_dir, root};
+use yaml::Yaml;
 
 /// The README's build command for the node executables.
 const BUILD_COMMAND: &str = "cargo build --release --workspace --bins";
@@ -289,32 +290,13 @@ fn topic_types(listing: &str) -> BTreeMap<String, Vec<String>> {
         .collect()
 }
 
-/// The YAML documents of `ros2 topic echo` (separated by `---`).
-fn yaml_documents(text: &str) -> Vec<serde_yaml::Value> {
+/// The YAML documents of `ros2 topic echo` (separated by `---`); a part that is no YAML is
+/// skipped.
+fn yaml_documents(text: &str) -> Vec<Yaml> {
     text.split("\n---")
         .filter(|d| !d.trim().is_empty() && d.trim() != "---")
-        .filter_map(|d| serde_yaml::from_str(d).ok())
+        .filter_map(Yaml::parse)
         .collect()
-}
-
-/// A JSON value (from a run's file) as YAML, to compare with what `ros2 topic echo` printed.
-fn as_yaml(value: &Value) -> serde_yaml::Value {
-    serde_yaml::to_value(value).expect("JSON to YAML")
-}
-
-/// Whether two YAML values are equal, numbers compared as f64 (echo prints `0.0`, JSON `0`).
-fn same(a: &serde_yaml::Value, b: &serde_yaml::Value) -> bool {
-    use serde_yaml::Value as Y;
-    match (a, b) {
-        (Y::Number(x), Y::Number(y)) => x.as_f64() == y.as_f64(),
-        (Y::Sequence(x), Y::Sequence(y)) => {
-            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same(x, y))
-        }
-        (Y::Mapping(x), Y::Mapping(y)) => {
-            x.len() == y.len() && x.iter().all(|(k, v)| y.get(k).is_some_and(|w| same(v, w)))
-        }
-        _ => a == b,
-    }
 }
 
 /// The field names of `ros2 interface show TYPE` (top level, constants and comments skipped).
@@ -327,7 +309,7 @@ fn interface_fields(show: &str) -> Vec<String> {
 
 /// Checks one hockey_msgs topic: `ros2 interface show` of its type, `ros2 topic echo --once`
 /// decodes a message with exactly those fields; returns the message.
-fn echo_hockey_type(ros2: &Ros2, topic: &str, ty: &str) -> serde_yaml::Value {
+fn echo_hockey_type(ros2: &Ros2, topic: &str, ty: &str) -> Yaml {
     let show = ros2.ros2_ok(&["interface", "show", ty]);
     let fields = interface_fields(&show);
     assert!(!fields.is_empty(), "ros2 interface show {ty}:\n{show}");
@@ -343,12 +325,8 @@ fn echo_hockey_type(ros2: &Ros2, topic: &str, ty: &str) -> serde_yaml::Value {
         .unwrap_or_else(|| panic!("ros2 topic echo {topic}: no message:\n{}", echo.stdout))
         .clone();
     let keys: Vec<String> = message
-        .as_mapping()
-        .map(|m| {
-            m.keys()
-                .filter_map(|k| k.as_str().map(str::to_owned))
-                .collect()
-        })
+        .entries()
+        .map(|m| m.iter().map(|(k, _)| k.clone()).collect())
         .unwrap_or_default();
     assert_eq!(
         keys, fields,
@@ -358,19 +336,40 @@ fn echo_hockey_type(ros2: &Ros2, topic: &str, ty: &str) -> serde_yaml::Value {
 }
 
 /// Compares an echoed message with the run's record of it, field by field.
-fn assert_same_fields(echoed: &serde_yaml::Value, recorded: &Value, what: &str) {
-    let recorded = as_yaml(recorded);
-    let echoed_map = echoed.as_mapping().expect("mapping");
-    for (key, value) in echoed_map {
-        let name = key.as_str().unwrap_or("?");
+fn assert_same_fields(echoed: &Yaml, recorded: &Value, what: &str) {
+    let recorded = Yaml::from_json(recorded);
+    let echoed_map = echoed.entries().expect("mapping");
+    for (name, value) in echoed_map {
         let want = recorded
             .get(name)
             .unwrap_or_else(|| panic!("{what}: field {name} not in the run's file"));
         assert!(
-            same(value, want),
+            value.same(want),
             "{what}: field {name}: echoed {value:?}, the run's file {want:?}"
         );
     }
+}
+
+/// The top-level `ros__parameters` of node `fqn` in what `ros2 param dump` printed, in order
+/// (groups of dotted names are nested maps there).
+fn dumped_parameters(dump: &str, fqn: &str) -> Vec<(String, Yaml)> {
+    let dumped = Yaml::parse(dump).unwrap_or_else(|| panic!("dump YAML:\n{dump}"));
+    dumped[fqn]["ros__parameters"]
+        .entries()
+        .unwrap_or_else(|| panic!("ros2 param dump {fqn}: no ros__parameters map:\n{dump}"))
+        .to_vec()
+}
+
+/// A value other than `value` for `ros2 param set`, of the same type; `None` for a group or a
+/// list.
+fn another_value(value: &Yaml) -> Option<String> {
+    Some(match value {
+        Yaml::Bool(b) => (!b).to_string(),
+        Yaml::Int(n) => n.checked_add(1)?.to_string(),
+        Yaml::Float(x) => format!("{:?}", x + 1.0),
+        Yaml::Str(text) => format!("{text}x"),
+        _ => return None,
+    })
 }
 
 /// The rows of docs/nodes.md's QoS table: topic, type, then the four verdicts (default reader,
@@ -590,7 +589,7 @@ fn a_the_command_line_beside_hockey_train() {
             echo.stdout
         );
         if *topic == "/joint_states" {
-            let names = docs[0]["name"].as_sequence().expect("name");
+            let names = docs[0]["name"].as_list().expect("name");
             assert_eq!(names.len(), 7, "{:?}", docs[0]);
         }
     }
@@ -715,33 +714,17 @@ fn a_the_command_line_beside_hockey_train() {
             "{described}"
         );
         let dump = ros2.ros2_ok(&["param", "dump", "--no-daemon", &fqn]);
-        let dumped: serde_yaml::Value = serde_yaml::from_str(&dump).expect("dump YAML");
-        let dumped = &dumped[fqn.as_str()]["ros__parameters"];
+        let dumped = dumped_parameters(&dump, &fqn);
         assert!(
-            dumped.get("use_sim_time").is_some(),
+            dumped.iter().any(|(k, _)| k == "use_sim_time"),
             "ros2 param dump {fqn}:\n{dump}"
         );
         // Another value for one of the node's own parameters: refused, with the reason.
         // (use_sim_time is ros2-client's: it accepts a new value for its own clock.)
         let refusal = dumped
-            .as_mapping()
-            .expect("parameters")
             .iter()
-            .filter(|(k, _)| k.as_str() != Some("use_sim_time"))
-            .find_map(|(k, v)| {
-                let other = match v {
-                    serde_yaml::Value::Bool(b) => (!b).to_string(),
-                    serde_yaml::Value::Number(n) => format!("{:?}", n.as_f64()? + 1.0),
-                    serde_yaml::Value::String(text) => format!("{text}x"),
-                    _ => return None,
-                };
-                let other = if v.is_i64() || v.is_u64() {
-                    (v.as_i64()? + 1).to_string()
-                } else {
-                    other
-                };
-                Some((k.as_str()?.to_owned(), other))
-            })
+            .filter(|(k, _)| k != "use_sim_time")
+            .find_map(|(k, v)| Some((k.clone(), another_value(v)?)))
             .map(|(name, other)| {
                 let set = ros2.ros2(
                     &["param", "set", "--no-daemon", &fqn, &name, &other],
@@ -1136,5 +1119,312 @@ fn d_the_readme_build_command_builds_every_launch_executable() {
             built.iter().any(|b| b == executable),
             "`{BUILD_COMMAND}` does not build {executable} (built: {built:?})"
         );
+    }
+}
+
+/// The YAML that `ros2 topic echo` and `ros2 param dump` print (PyYAML's block style), as a
+/// tree that keeps the order of mapping keys, loaded with `saphyr` (YAML 1.2 core schema: for
+/// what PyYAML prints, plain `true`/`false` are bools, `1` an integer, `1.0`/`.nan` floats, and
+/// it quotes the strings that would read otherwise).
+mod yaml {
+    use std::ops::Index;
+
+    use saphyr::{LoadableYamlNode, ScalarOwned, YamlOwned};
+
+    /// One YAML value.
+    #[derive(Debug, Clone, PartialEq)]
+    pub enum Yaml {
+        Null,
+        Bool(bool),
+        Int(i64),
+        /// Also an integer beyond `i64` (saphyr reads those as floats).
+        Float(f64),
+        Str(String),
+        List(Vec<Yaml>),
+        /// Entries in document order.
+        Map(Vec<(String, Yaml)>),
+    }
+
+    /// What indexing a missing key gives.
+    static NULL: Yaml = Yaml::Null;
+
+    impl Yaml {
+        /// The one document of `text` (an empty text is `Null`); `None` if it does not parse,
+        /// holds several documents, or has a key that is no scalar or a node the loader left
+        /// unresolved.
+        pub fn parse(text: &str) -> Option<Yaml> {
+            let mut documents = YamlOwned::load_from_str(text).ok()?;
+            match documents.len() {
+                0 => Some(Yaml::Null),
+                1 => Self::from_node(&documents.pop()?),
+                _ => None,
+            }
+        }
+
+        fn from_node(node: &YamlOwned) -> Option<Yaml> {
+            Some(match node {
+                YamlOwned::Value(scalar) => Self::from_scalar(scalar),
+                YamlOwned::Sequence(items) => {
+                    Yaml::List(items.iter().map(Self::from_node).collect::<Option<_>>()?)
+                }
+                YamlOwned::Mapping(entries) => Yaml::Map(
+                    entries
+                        .iter()
+                        .map(|(k, v)| Some((Self::key(k)?, Self::from_node(v)?)))
+                        .collect::<Option<_>>()?,
+                ),
+                YamlOwned::Tagged(_, inner) => Self::from_node(inner)?,
+                YamlOwned::Representation(..) | YamlOwned::Alias(_) | YamlOwned::BadValue => {
+                    return None;
+                }
+            })
+        }
+
+        fn from_scalar(scalar: &ScalarOwned) -> Yaml {
+            match scalar {
+                ScalarOwned::Null => Yaml::Null,
+                ScalarOwned::Boolean(b) => Yaml::Bool(*b),
+                ScalarOwned::Integer(n) => Yaml::Int(*n),
+                ScalarOwned::FloatingPoint(x) => Yaml::Float(x.into_inner()),
+                ScalarOwned::String(text) => Yaml::Str(text.clone()),
+            }
+        }
+
+        /// A mapping key as text (message fields and parameter names are plain strings).
+        fn key(node: &YamlOwned) -> Option<String> {
+            match Self::from_node(node)? {
+                Yaml::Str(text) => Some(text),
+                Yaml::Int(n) => Some(n.to_string()),
+                Yaml::Bool(b) => Some(b.to_string()),
+                _ => None,
+            }
+        }
+
+        /// A JSON value (from a run's file), to compare with what was echoed.
+        pub fn from_json(value: &serde_json::Value) -> Yaml {
+            use serde_json::Value as J;
+            match value {
+                J::Null => Yaml::Null,
+                J::Bool(b) => Yaml::Bool(*b),
+                J::Number(n) => match n.as_i64() {
+                    Some(n) => Yaml::Int(n),
+                    None => Yaml::Float(n.as_f64().unwrap_or(f64::NAN)),
+                },
+                J::String(text) => Yaml::Str(text.clone()),
+                J::Array(items) => Yaml::List(items.iter().map(Self::from_json).collect()),
+                J::Object(entries) => Yaml::Map(
+                    entries
+                        .iter()
+                        .map(|(k, v)| (k.clone(), Self::from_json(v)))
+                        .collect(),
+                ),
+            }
+        }
+
+        /// The value of `key` in a map.
+        pub fn get(&self, key: &str) -> Option<&Yaml> {
+            self.entries()?
+                .iter()
+                .find_map(|(k, v)| (k == key).then_some(v))
+        }
+
+        /// A map's entries, in document order.
+        pub fn entries(&self) -> Option<&[(String, Yaml)]> {
+            match self {
+                Yaml::Map(entries) => Some(entries),
+                _ => None,
+            }
+        }
+
+        /// A list's items.
+        pub fn as_list(&self) -> Option<&[Yaml]> {
+            match self {
+                Yaml::List(items) => Some(items),
+                _ => None,
+            }
+        }
+
+        /// A non-negative integer.
+        pub fn as_u64(&self) -> Option<u64> {
+            match self {
+                Yaml::Int(n) => u64::try_from(*n).ok(),
+                _ => None,
+            }
+        }
+
+        fn as_f64(&self) -> Option<f64> {
+            match self {
+                Yaml::Int(n) => Some(*n as f64),
+                Yaml::Float(x) => Some(*x),
+                _ => None,
+            }
+        }
+
+        /// Whether two values are equal, numbers compared as f64 (echo prints `0.0`, JSON `0`)
+        /// and maps regardless of key order.
+        pub fn same(&self, other: &Yaml) -> bool {
+            match (self, other) {
+                (Yaml::Int(_) | Yaml::Float(_), Yaml::Int(_) | Yaml::Float(_)) => {
+                    self.as_f64() == other.as_f64()
+                }
+                (Yaml::List(x), Yaml::List(y)) => {
+                    x.len() == y.len() && x.iter().zip(y).all(|(x, y)| x.same(y))
+                }
+                (Yaml::Map(x), Yaml::Map(y)) => {
+                    x.len() == y.len()
+                        && x.iter()
+                            .all(|(k, v)| other.get(k).is_some_and(|w| v.same(w)))
+                }
+                _ => self == other,
+            }
+        }
+    }
+
+    impl Index<&str> for Yaml {
+        type Output = Yaml;
+
+        /// The value of `key`, `Null` where there is none (as in serde_json).
+        fn index(&self, key: &str) -> &Yaml {
+            self.get(key).unwrap_or(&NULL)
+        }
+    }
+}
+
+/// The YAML helpers on text as `ros2 topic echo` and `ros2 param dump` (Jazzy) print it; these
+/// run without ROS 2.
+mod yaml_tests {
+    use super::*;
+
+    /// `ros2 topic echo /joint_states` for two messages.
+    const ECHO: &str = "\
+header:
+  stamp:
+    sec: 12
+    nanosec: 500000000
+  frame_id: ''
+name:
+- lwr_a1_joint
+- lwr_a2_joint
+position:
+- 0.0
+- -1.5192
+velocity: []
+effort: []
+---
+header:
+  stamp:
+    sec: 13
+    nanosec: 0
+  frame_id: world
+name:
+- lwr_a1_joint
+- lwr_a2_joint
+position:
+- 0.1
+- .nan
+velocity: []
+effort: []
+---
+";
+
+    /// `ros2 param dump /simulator`: groups nested, lists in block style.
+    const DUMP: &str = "\
+/simulator:
+  ros__parameters:
+    clock_period_s: 0.01
+    contacts:
+      puck_floor:
+        friction: 0.25
+        restitution: 0.0
+    physics:
+      solver_iterations: 4
+    publish_depth: false
+    robot_description_file: ''
+    scene:
+      control_home_xy_m:
+      - 0.6
+      - 0.0
+    use_sim_time: false
+";
+
+    #[test]
+    fn echoed_messages_keep_their_fields_in_order() {
+        let docs = yaml_documents(ECHO);
+        assert_eq!(docs.len(), 2, "{docs:?}");
+        let broken = ECHO.replacen("name:\n", "name: [\n", 1);
+        assert_eq!(
+            yaml_documents(&broken).len(),
+            1,
+            "a part that is no YAML is skipped"
+        );
+        let keys: Vec<&str> = docs[0]
+            .entries()
+            .unwrap()
+            .iter()
+            .map(|(k, _)| k.as_str())
+            .collect();
+        assert_eq!(keys, ["header", "name", "position", "velocity", "effort"]);
+        assert_eq!(docs[0]["name"].as_list().unwrap().len(), 2);
+        assert_eq!(docs[0]["header"]["stamp"]["sec"].as_u64(), Some(12));
+        assert_eq!(docs[0]["header"]["frame_id"], Yaml::Str(String::new()));
+        assert_eq!(docs[1]["header"]["frame_id"], Yaml::Str("world".into()));
+        assert_eq!(docs[0]["velocity"], Yaml::List(vec![]));
+        assert_eq!(docs[0]["missing"], Yaml::Null);
+        let Yaml::Float(nan) = docs[1]["position"].as_list().unwrap()[1] else {
+            panic!("{docs:?}");
+        };
+        assert!(nan.is_nan());
+    }
+
+    #[test]
+    fn an_echoed_message_is_the_same_as_its_json_record() {
+        let echoed = &yaml_documents(ECHO)[0];
+        let recorded = serde_json::json!({
+            "effort": [], "velocity": [], "position": [0, -1.5192],
+            "name": ["lwr_a1_joint", "lwr_a2_joint"],
+            "header": {"frame_id": "", "stamp": {"nanosec": 500000000, "sec": 12.0}},
+        });
+        assert!(echoed.same(&Yaml::from_json(&recorded)));
+        assert_same_fields(echoed, &recorded, "sample");
+        let other = serde_json::json!({"effort": [], "velocity": [], "position": [0, 1.5],
+            "name": ["lwr_a1_joint", "lwr_a2_joint"], "header": recorded["header"].clone()});
+        assert!(!echoed.same(&Yaml::from_json(&other)));
+    }
+
+    #[test]
+    fn dumped_parameters_give_a_value_to_set_of_the_same_type() {
+        let dumped = dumped_parameters(DUMP, "/simulator");
+        let names: Vec<&str> = dumped.iter().map(|(k, _)| k.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "clock_period_s",
+                "contacts",
+                "physics",
+                "publish_depth",
+                "robot_description_file",
+                "scene",
+                "use_sim_time"
+            ]
+        );
+        let others: Vec<Option<String>> = dumped.iter().map(|(_, v)| another_value(v)).collect();
+        assert_eq!(
+            others,
+            [
+                Some("1.01".to_owned()),
+                None,
+                None,
+                Some("true".to_owned()),
+                Some("x".to_owned()),
+                None,
+                Some("true".to_owned())
+            ]
+        );
+        assert_eq!(
+            another_value(&dumped[2].1["solver_iterations"]),
+            Some("5".into())
+        );
+        assert_eq!(Yaml::parse("a: [1\n"), None);
+        assert_eq!(Yaml::parse("a: 1\n---\nb: 2\n"), None);
     }
 }
