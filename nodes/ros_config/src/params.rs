@@ -48,6 +48,17 @@
 //! `use_sim_time` is always accepted at the top level (see [`NodeParams::use_sim_time`]). An
 //! integer is accepted where a float is expected (`friction: 1`); rclcpp would refuse it.
 //!
+//! The deserializer is written by hand (`params/de.rs`) rather than as a value tree fed to the
+//! derived `Deserialize` through `serde_path_to_error`. That pair would give the dotted path of
+//! a bad value (its file and line could then be looked up by name), and serde's own number
+//! visitors already widen integers to floats; but it would not reject unknown keys in a struct
+//! without `#[serde(deny_unknown_fields)]` (only a deserializer sees the field list, in
+//! `deserialize_struct`, and can name the expected ones), nor accept `use_sim_time` in every
+//! config struct, nor place an error about a whole group: a missing key (named with the files
+//! it is missing from and the `-p` rule that would set it), or a group that fits no enum variant
+//! (at the file and line of its first parameter). The tree of dotted names is built here
+//! anyway, so a path crate would add a dependency and remove none of this code.
+//!
 //! # YAML crate
 //!
 //! The parser is `saphyr-parser`, the maintained event-level parser of the saphyr project (the
