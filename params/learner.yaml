@@ -29,7 +29,13 @@ learner:
                   0.25, 0.25, 0.25, 0.25, 0.25, 0.25, 0.25]
     # Random offset of each option's initial mean, in units of initial_std.
     option_spread: 0.3
-    # HiREPS hyper-parameters (learner::HirepsConfig): the hockey preset. Every key is optional.
+    # HiREPS hyper-parameters (learner::HirepsConfig): the hockey preset, in this one place
+    # (`hockey train --in-process` reads it from here too, so both learn alike). One option per
+    # step (the demonstration is one strategy; 2 and 4 options learned slower over seeds 0-2),
+    # 50 episodes per update, the last 2 iterations reused, quartic value features (the zone
+    # reward has sharp edges) and the covariance shrunk 0.3 toward the old one (with both:
+    # 1.78 -> 2.22 over seeds 0-4, 1.50 -> 1.77 over seeds 5-9). A --params-file or -p
+    # overrides single keys.
     hireps:
       epsilon: 0.5                  # KL bound per step
       kappa: 1.0                    # entropy bound on the option responsibilities (nats)

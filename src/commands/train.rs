@@ -10,7 +10,6 @@ use std::path::PathBuf;
 use anyhow::{Context, Result, bail};
 use clap::{Args, FromArgMatches};
 use episode_manager::EpisodeRecord;
-use learner::HirepsConfig;
 
 use super::{RunArgs, load_learner_config, run_or_compare, summary_of};
 use crate::Algorithm;
@@ -123,7 +122,10 @@ fn train_run(args: &TrainArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let config = load_learner_config(args.run.learner_config.as_deref(), HirepsConfig::hockey())?;
+    let config = load_learner_config(
+        args.run.learner_config.as_deref(),
+        learner::node::hockey_preset()?,
+    )?;
     run_or_compare(
         &args.run,
         &args.out,

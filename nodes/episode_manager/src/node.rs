@@ -1327,13 +1327,13 @@ mod tests {
 
     /// The manager's parameters as the node reads them: the shipped file, then `-p` rules.
     fn manager_config(rules: &[&str]) -> ManagerConfig {
-        let defaults = ros_common::ParamFile::parse("params/episode_manager.yaml", DEFAULT_PARAMS)
+        let defaults = ros_config::ParamFile::parse("params/episode_manager.yaml", DEFAULT_PARAMS)
             .expect("the shipped file parses");
         let argv = ["episode_manager", "--ros-args"]
             .into_iter()
             .chain(rules.iter().copied());
-        let (args, _) = ros_common::RosArgs::parse(argv).expect("the rules parse");
-        ros_common::NodeParams::resolve("/episode_manager", &[defaults], args.params())
+        let (args, _) = ros_config::RosArgs::parse(argv).expect("the rules parse");
+        ros_config::NodeParams::resolve("/episode_manager", &[defaults], args.params())
             .deserialize()
             .expect("the parameters fit ManagerConfig")
     }

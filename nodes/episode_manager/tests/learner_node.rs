@@ -80,7 +80,7 @@ fn node_config(algorithm: Algorithm) -> NodeConfig {
             options: 2,
             episodes_per_iteration: 6,
             reuse_iterations: 2,
-            ..HirepsConfig::hockey()
+            ..learner::node::hockey_preset().expect("params/learner.yaml has the preset")
         },
         model: ModelConfig {
             virtual_episodes: 50,

@@ -1,13 +1,11 @@
 //! Benchmark: one model-based update (fit the transition model, imagine the virtual episodes,
 //! the time-indexed update on real + virtual episodes) after 1500 episodes of hockey-sized data
-//! (K = 3, 2-D state, 14-D omega), with the hockey presets (`HirepsConfig::hockey`,
+//! (K = 3, 2-D state, 14-D omega), with the hockey presets (`learner::node::hockey_preset`,
 //! `ModelConfig::default`). Prints median and p90, wall and thread CPU.
 //!
 //! `cargo bench -p learner --bench model_update`
 
-use learner::{
-    Algorithm, EpisodeSample, HirepsConfig, InitialPolicy, Learner, ModelConfig, ProblemShape,
-};
+use learner::{Algorithm, EpisodeSample, InitialPolicy, Learner, ModelConfig, ProblemShape};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -57,7 +55,7 @@ fn main() {
     };
     let mut learner = Learner::new(
         Algorithm::ModelBased,
-        &HirepsConfig::hockey(),
+        &learner::node::hockey_preset().expect("params/learner.yaml has the preset"),
         &ModelConfig::default(),
         SHAPE,
         &initial,

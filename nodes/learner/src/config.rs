@@ -83,23 +83,6 @@ impl Default for HirepsConfig {
 }
 
 impl HirepsConfig {
-    /// The hockey preset: one option per step (the demonstration is one strategy; 2 and 4
-    /// options learned slower in a sweep over seeds 0-2), 50 episodes per update, the last 2
-    /// iterations reused, quartic value features (the zone reward has sharp edges) and the
-    /// covariance shrunk 0.3 toward the old one (with both: 1.78 -> 2.22 over seeds 0-4, 1.50 ->
-    /// 1.77 over seeds 5-9); the rest as [`HirepsConfig::default`].
-    /// Shared by the in-process run and the learner node, so that both learn alike.
-    pub fn hockey() -> Self {
-        Self {
-            options: 1,
-            episodes_per_iteration: 50,
-            reuse_iterations: 2,
-            feature_degree: 4,
-            covariance_shrinkage: 0.3,
-            ..Self::default()
-        }
-    }
-
     /// Checks every value's range; the error names the key.
     pub fn validate(&self) -> Result<()> {
         fn bad(field: &'static str, value: impl ToString, expected: &'static str) -> LearnerError {

@@ -26,7 +26,7 @@ use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, LearnerStatus, PrimitiveParameters};
 use hockey_msgs::std_msgs::Header;
 use hockey_msgs::{Validate, ValidationError};
-use serde::{Deserialize, Deserializer, Serialize};
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use thiserror::Error;
 
@@ -40,6 +40,8 @@ use crate::{
 pub const DEFAULT_PARAMS: &str = include_str!("../../../params/learner.yaml");
 /// Its label in messages.
 pub const DEFAULT_PARAMS_LABEL: &str = "embedded params/learner.yaml";
+/// The node's name (its section in the parameter files).
+pub const NODE_NAME: &str = "learner";
 /// The checkpoint's file name inside `checkpoint_dir`.
 pub const CHECKPOINT_FILE: &str = "learner.json";
 /// The journal of the requests answered since the checkpoint, inside `checkpoint_dir`.
@@ -75,8 +77,8 @@ pub struct NodeConfig {
     /// Random offset of each option's initial mean, in units of `initial_std`.
     #[serde(default = "default_option_spread")]
     pub option_spread: f64,
-    /// HiREPS hyper-parameters; each missing key takes [`HirepsConfig::hockey`]'s value.
-    #[serde(default = "HirepsConfig::hockey", deserialize_with = "hockey_defaults")]
+    /// HiREPS hyper-parameters: the hockey preset of `params/learner.yaml` ([`hockey_preset`]),
+    /// with single keys overridden by a parameter file or `-p`.
     pub hireps: HirepsConfig,
     /// The model-based learner's transition model (read with `algorithm: model-based` only).
     #[serde(default)]
@@ -98,19 +100,22 @@ fn default_option_spread() -> f64 {
     0.3
 }
 
-/// Reads the `hireps` group over [`HirepsConfig::hockey`], key by key: the struct's own serde
-/// default is [`HirepsConfig::default`], which is not the hockey preset.
-fn hockey_defaults<'de, D: Deserializer<'de>>(deserializer: D) -> Result<HirepsConfig, D::Error> {
-    use serde::de::Error;
-    let given = serde_json::Map::<String, Value>::deserialize(deserializer)?;
-    let mut merged = serde_json::to_value(HirepsConfig::hockey()).map_err(D::Error::custom)?;
-    if let Value::Object(preset) = &mut merged {
-        preset.extend(given);
-    }
-    HirepsConfig::deserialize(merged).map_err(D::Error::custom)
+/// The hockey preset of HiREPS: the `hireps` group of `params/learner.yaml`, its one place (the
+/// file says why each value), so that the in-process run and the learner node learn alike.
+pub fn hockey_preset() -> Result<HirepsConfig, NodeError> {
+    Ok(NodeConfig::embedded()?.hireps)
 }
 
 impl NodeConfig {
+    /// The node's configuration on its embedded defaults alone (`params/learner.yaml`).
+    pub fn embedded() -> Result<Self, NodeError> {
+        let file = ros_config::ParamFile::parse(DEFAULT_PARAMS_LABEL, DEFAULT_PARAMS)?;
+        Ok(
+            ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &[file], &[])
+                .deserialize()?,
+        )
+    }
+
     /// K, the state and the omega dimensions.
     pub fn shape(&self) -> ProblemShape {
         ProblemShape {
@@ -149,6 +154,9 @@ pub enum NodeError {
     /// The parameters cannot make a learner.
     #[error("invalid parameters: {0}")]
     Config(String),
+    /// The parameter file does not parse or does not fit [`NodeConfig`].
+    #[error(transparent)]
+    Params(#[from] ros_config::Error),
     /// The checkpoint was written with other parameters.
     #[error(
         "{path}: the checkpoint was written with other parameters ({differences}); restore them, \

@@ -30,7 +30,7 @@ fn next(state: &[f64], omega: &[f64]) -> Vec<f64> {
 fn learner(algorithm: Algorithm, seed: u64) -> Learner {
     let config = HirepsConfig {
         episodes_per_iteration: 20,
-        ..HirepsConfig::hockey()
+        ..learner::node::hockey_preset().expect("params/learner.yaml has the preset")
     };
     let model = ModelConfig {
         virtual_episodes: 400,

@@ -27,7 +27,7 @@ fn config(algorithm: Algorithm, checkpoint_dir: &str) -> NodeConfig {
             options: 2,
             episodes_per_iteration: 5,
             reuse_iterations: 2,
-            ..HirepsConfig::hockey()
+            ..learner::node::hockey_preset().expect("params/learner.yaml has the preset")
         },
         model: ModelConfig::default(),
         checkpoint_dir: checkpoint_dir.into(),

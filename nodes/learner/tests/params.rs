@@ -29,7 +29,21 @@ fn params_file_matches_the_demonstration_and_the_urdf() -> anyhow::Result<()> {
     assert_eq!(config.algorithm, Algorithm::TimeIndexed);
     assert_eq!((config.steps, config.state_dim), (3, 2));
     assert_eq!(config.option_spread, 0.3);
-    assert_eq!(config.hireps, HirepsConfig::hockey());
+    // The hockey preset's choices that the README's results were measured with.
+    let preset = learner::node::hockey_preset()?;
+    assert_eq!(config.hireps, preset);
+    assert_eq!(
+        (
+            preset.options,
+            preset.episodes_per_iteration,
+            preset.reuse_iterations
+        ),
+        (1, 50, 2)
+    );
+    assert_eq!(
+        (preset.feature_degree, preset.covariance_shrinkage),
+        (4, 0.3)
+    );
     assert_eq!(config.model, ModelConfig::default());
     assert_eq!(config.checkpoint_dir, "");
     Ok(())
@@ -72,7 +86,7 @@ fn hireps_keys_override_the_hockey_preset_one_by_one() -> anyhow::Result<()> {
         config.hireps,
         HirepsConfig {
             epsilon: 0.3,
-            ..HirepsConfig::hockey()
+            ..learner::node::hockey_preset()?
         }
     );
     assert_eq!(config.algorithm, Algorithm::Episodic);
