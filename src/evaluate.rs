@@ -6,9 +6,9 @@
 use crate::hockey::{HockeyTask, OMEGA_LEN, STRIKES};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::reward::strike_reward;
 use serde::Deserialize;
 use serde_json::{Value, json};
-use simulator::reward::strike_reward;
 use std::io::{BufRead, Write};
 
 /// One request.

@@ -16,12 +16,11 @@ use learner::{InitialPolicy, ModelConfig, ProblemShape, ZoneReward};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::kinematics::DEFAULT_STICK_LINK;
+use robot_model::reward::strike_reward;
+use robot_model::{Demonstration, JOINT_COUNT, JointTrajectory, RobotModel};
 use simulator::camera::{CameraScene, DepthCamera};
-use simulator::kinematics::DEFAULT_STICK_LINK;
-use simulator::reward::strike_reward;
-use simulator::{
-    Demonstration, HockeyWorld, JOINT_COUNT, JointTrajectory, RobotModel, SimulatorConfig,
-};
+use simulator::{HockeyWorld, SimulatorConfig};
 
 /// Parameters per strike: 7 goal positions then 7 goal velocities.
 pub const OMEGA_LEN: usize = 2 * JOINT_COUNT;
@@ -108,9 +107,9 @@ impl HockeyTask {
     /// The task on the embedded URDF, parameters and demonstration.
     pub fn embedded() -> Result<Self> {
         Self::new(
-            simulator::assets::URDF,
+            robot_model::assets::URDF,
             simulator::assets::SIMULATOR_PARAMS,
-            simulator::assets::DEMONSTRATION,
+            robot_model::assets::DEMONSTRATION,
         )
     }
 
@@ -145,7 +144,7 @@ impl HockeyTask {
     /// Observe the target puck through a simulated Kinect and the puck tracker instead of the
     /// simulator's ground truth (the camera at its default pose above the zones).
     pub fn use_depth_camera(&mut self) -> Result<()> {
-        let pose = DepthCamera::default_pose();
+        let pose = robot_model::camera::default_pose();
         let config = TrackerConfig {
             control_home_xy_m: self.world.config().scene.control_home_xy_m,
             ..TrackerConfig::default()

@@ -216,7 +216,7 @@ fn every_params_file_parses() {
         let text = std::fs::read_to_string(&path).unwrap();
         let name = path.file_name().unwrap().to_str().unwrap().to_owned();
         if name == "demonstration.csv" {
-            simulator::Demonstration::from_csv_str(&text).unwrap();
+            robot_model::Demonstration::from_csv_str(&text).unwrap();
             checked += 1;
             continue;
         }

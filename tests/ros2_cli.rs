@@ -841,7 +841,7 @@ fn arm_table(dir: &Path) -> (PathBuf, Vec<String>, Vec<f64>, f64) {
     let (planner, joints) =
         dmp_executor::StrikePlanner::embedded(&Default::default()).expect("planner");
     let demonstration =
-        simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION).expect("csv");
+        robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION).expect("csv");
     let rest = demonstration.start_positions();
     let limits = planner.limits();
     let table: serde_json::Map<String, Value> = joints

@@ -40,7 +40,8 @@ fn reason(stage: &str, error: &DmpError, dmp_intervals: usize) -> String {
 fn main() -> anyhow::Result<()> {
     let strikes: usize = std::env::args().nth(1).map_or(Ok(3000), |s| s.parse())?;
     let (planner, _) = StrikePlanner::embedded(&PlannerSettings::default())?;
-    let demonstration = simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION)?;
+    let demonstration =
+        robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION)?;
     let (rest, mean) = (demonstration.start_positions(), demonstration.omega());
     // Sample k of a between-samples acceleration is the interval from k to k + 1.
     let dmp_intervals = (planner.duration() * TRAJECTORY_RATE_HZ).round() as usize;

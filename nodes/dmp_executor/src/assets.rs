@@ -1,9 +1,9 @@
 //! A [`StrikePlanner`] from the texts of a URDF and a demonstration CSV (feature `assets`). The
-//! parsing is the simulator crate's (`RobotModel`, `Demonstration`), the project's one URDF and
+//! parsing is the robot_model crate's (`RobotModel`, `Demonstration`), the project's one URDF and
 //! CSV reader; the planner itself takes plain numbers.
 
-use simulator::kinematics::DEFAULT_STICK_LINK;
-use simulator::{Demonstration as DemonstrationCsv, RobotModel, SimError};
+use robot_model::kinematics::DEFAULT_STICK_LINK;
+use robot_model::{Demonstration as DemonstrationCsv, ModelError, RobotModel};
 
 use crate::{Demonstration, DmpError, PlannerSettings, StrikePlanner, UrdfJointLimit};
 
@@ -13,10 +13,10 @@ use crate::{Demonstration, DmpError, PlannerSettings, StrikePlanner, UrdfJointLi
 pub enum AssetError {
     /// The URDF does not parse or has no usable chain to the stick.
     #[error("robot description: {0}")]
-    Urdf(#[source] SimError),
+    Urdf(#[source] ModelError),
     /// The demonstration CSV does not parse.
     #[error("demonstration: {0}")]
-    Demonstration(#[source] SimError),
+    Demonstration(#[source] ModelError),
     /// The settings or the demonstration do not make a DMP.
     #[error("planner: {0}")]
     Planner(#[from] DmpError),
@@ -65,12 +65,12 @@ impl StrikePlanner {
         Ok((planner, robot.joint_names().map(str::to_owned).collect()))
     }
 
-    /// The planner of the project's embedded URDF and demonstration (`simulator::assets`).
+    /// The planner of the project's embedded URDF and demonstration (`robot_model::assets`).
     pub fn embedded(settings: &PlannerSettings) -> Result<(Self, Vec<String>), AssetError> {
         Self::from_texts(
             settings,
-            simulator::assets::URDF,
-            simulator::assets::DEMONSTRATION,
+            robot_model::assets::URDF,
+            robot_model::assets::DEMONSTRATION,
         )
     }
 }

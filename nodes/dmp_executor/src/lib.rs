@@ -91,7 +91,7 @@
 //! of both the in-process run and the node; [`msg`] turns its trajectories into
 //! `trajectory_msgs/JointTrajectory` and rounds times as the wire does; [`node`] is the
 //! `dmp_executor` node's logic without DDS, and `ros` (feature `ros`) its DDS runner. Feature
-//! `assets` reads a URDF and a demonstration CSV into a planner (with the simulator crate's
+//! `assets` reads a URDF and a demonstration CSV into a planner (with the robot_model crate's
 //! parsers).
 
 #[cfg(feature = "assets")]

@@ -69,12 +69,12 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
     let params: ExecutorParams = node.config()?;
     let urdf = read_or(
         &params.robot_description_file,
-        simulator::assets::URDF,
+        robot_model::assets::URDF,
         "robot_description_file",
     )?;
     let demonstration = read_or(
         &params.demonstration_file,
-        simulator::assets::DEMONSTRATION,
+        robot_model::assets::DEMONSTRATION,
         "demonstration_file",
     )?;
     let mut logic = ExecutorNode::from_texts(&params, &urdf, &demonstration)?;

@@ -84,7 +84,8 @@ async fn parameters_in_trajectory_and_status_out() -> anyhow::Result<()> {
     let statuses =
         peer.create_subscription::<ExecutorStatus>("/dmp_executor/status", &qos::results())?;
 
-    let demonstration = simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION)?;
+    let demonstration =
+        robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION)?;
     let (planner, joint_names) = dmp_executor::StrikePlanner::embedded(&Default::default())?;
     let rest = demonstration.start_positions();
     let state = JointState {

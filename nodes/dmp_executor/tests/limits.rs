@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use simulator::JOINT_COUNT;
+use robot_model::JOINT_COUNT;
 
 /// The final check's relative slack for rates (positions have none).
 const SLACK: f64 = 1e-9;
@@ -92,8 +92,8 @@ fn omega(std: f64) -> impl Strategy<Value = Vec<f64>> {
         })
 }
 
-fn demonstration() -> simulator::Demonstration {
-    simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION).unwrap()
+fn demonstration() -> robot_model::Demonstration {
+    robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION).unwrap()
 }
 
 fn strike(omega: &[f64]) -> Result<(), TestCaseError> {

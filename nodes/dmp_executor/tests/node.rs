@@ -21,14 +21,14 @@ fn node(mode: LimitMode) -> ExecutorNode {
     };
     ExecutorNode::from_texts(
         &params,
-        simulator::assets::URDF,
-        simulator::assets::DEMONSTRATION,
+        robot_model::assets::URDF,
+        robot_model::assets::DEMONSTRATION,
     )
     .unwrap()
 }
 
-fn demonstration() -> simulator::Demonstration {
-    simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION).unwrap()
+fn demonstration() -> robot_model::Demonstration {
+    robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION).unwrap()
 }
 
 /// The rest pose, names reversed (any order must do) plus a gripper joint we do not know.

@@ -8,8 +8,8 @@ use dmp_executor::{
     Trajectory,
 };
 use proptest::prelude::*;
-use simulator::kinematics::DEFAULT_STICK_LINK;
-use simulator::{JOINT_COUNT, RobotModel};
+use robot_model::kinematics::DEFAULT_STICK_LINK;
+use robot_model::{JOINT_COUNT, RobotModel};
 
 /// `HockeyTask::new` + `strike_trajectory` before the planner existed (src/hockey.rs).
 struct OldTask {
@@ -19,9 +19,10 @@ struct OldTask {
 
 impl OldTask {
     fn embedded() -> Self {
-        let robot = RobotModel::from_urdf_str(simulator::assets::URDF, DEFAULT_STICK_LINK).unwrap();
+        let robot =
+            RobotModel::from_urdf_str(robot_model::assets::URDF, DEFAULT_STICK_LINK).unwrap();
         let demonstration =
-            simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION).unwrap();
+            robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION).unwrap();
         let limits = JointLimits {
             lower: robot.joint_limits().iter().map(|l| l.lower).collect(),
             upper: robot.joint_limits().iter().map(|l| l.upper).collect(),
@@ -68,8 +69,8 @@ fn bits(t: &Trajectory) -> Vec<u64> {
         .collect()
 }
 
-fn demonstration() -> simulator::Demonstration {
-    simulator::Demonstration::from_csv_str(simulator::assets::DEMONSTRATION).unwrap()
+fn demonstration() -> robot_model::Demonstration {
+    robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION).unwrap()
 }
 
 #[test]

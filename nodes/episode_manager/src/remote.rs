@@ -23,8 +23,8 @@ use hockey_msgs::std_msgs::Header;
 use learner::{Decision, EpisodeSample, HealthReport, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::reward::{RewardZones, strike_reward};
 use serde::Deserialize;
-use simulator::reward::{RewardZones, strike_reward};
 
 use crate::{EpisodeError, InvalidEpisode, Policy, Task, Transition};
 

@@ -27,11 +27,11 @@ use hockey_msgs::msg::{
 };
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
 use learner::ProblemShape;
+use robot_model::reward::RewardZones;
 use ros_common::ros2_client::{Publisher, Subscription};
 use ros_common::service::{ServiceClient, create_client};
 use ros_common::{Clock, RosArgs, RosNode, qos};
 use serde::Deserialize;
-use simulator::reward::RewardZones;
 use tokio::runtime::Handle;
 use tokio::sync::mpsc;
 use tokio::task::JoinHandle;

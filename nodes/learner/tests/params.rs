@@ -3,9 +3,9 @@
 
 use learner::node::{Algorithm, DEFAULT_PARAMS, NodeConfig};
 use learner::{HirepsConfig, ModelConfig};
+use robot_model::kinematics::DEFAULT_STICK_LINK;
+use robot_model::{Demonstration, RobotModel, assets};
 use ros_common::{NodeParams, ParamFile, RosArgs};
-use simulator::kinematics::DEFAULT_STICK_LINK;
-use simulator::{Demonstration, RobotModel, assets};
 
 fn config(args: &[&str]) -> anyhow::Result<NodeConfig> {
     let file = ParamFile::parse("params/learner.yaml", DEFAULT_PARAMS)?;

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::camera::default_pose;
 use simulator::camera::{CameraScene, DepthCamera};
 
 const RUNS: usize = 200;
@@ -18,7 +19,7 @@ fn median(mut samples: Vec<Duration>) -> Duration {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let scene = CameraScene {
         puck_radius_m: 0.038,
         puck_height_m: 0.025,

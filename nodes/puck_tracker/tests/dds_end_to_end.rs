@@ -17,6 +17,7 @@ use hockey_msgs::sensor_msgs::{CameraInfo, Image};
 use hockey_msgs::std_msgs::Header;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::camera::default_pose;
 use ros_common::{RosArgs, RosNode, qos};
 use simulator::camera::{CameraScene, DepthCamera};
 
@@ -52,7 +53,7 @@ async fn target_puck_from_a_rendered_kinect_frame() -> anyhow::Result<()> {
     let targets = listener
         .create_subscription::<PointStamped>("/puck_tracker/target_puck", &qos::reliable(10))?;
 
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let scene = CameraScene {
         puck_radius_m: 0.038,
         puck_height_m: 0.025,

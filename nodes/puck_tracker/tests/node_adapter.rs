@@ -7,6 +7,7 @@ use hockey_msgs::std_msgs::Header;
 use puck_tracker::adapter::{FrameProblem, NodeConfig, Topic, TrackerNode, WarnThrottle};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::camera::default_pose;
 use simulator::camera::{CameraScene, DepthCamera};
 
 const HOME: [f64; 2] = [0.6, 0.0];
@@ -113,16 +114,16 @@ fn point(
 }
 
 #[test]
-fn default_pose_is_the_simulators() {
+fn default_pose_is_the_camera_models() {
     let node = TrackerNode::new(NodeConfig::default()).unwrap();
-    let expected = DepthCamera::default_pose();
+    let expected = default_pose();
     assert!((node.camera_pose().translation.vector - expected.translation.vector).norm() < 1e-12);
     assert!(node.camera_pose().rotation.angle_to(&expected.rotation) < 1e-12);
 }
 
 #[test]
 fn both_pucks_from_a_16uc1_frame() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = ready_node(&camera);
     let output = node
         .on_image(&image_16uc1(&camera, vec![HOME, TARGET], 0, 1))
@@ -142,7 +143,7 @@ fn both_pucks_from_a_16uc1_frame() {
 
 #[test]
 fn padded_big_endian_32fc1_frame() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = ready_node(&camera);
     let output = node
         .on_image(&image_32fc1_padded(&camera, vec![HOME, TARGET], 0))
@@ -153,7 +154,7 @@ fn padded_big_endian_32fc1_frame() {
 
 #[test]
 fn a_puck_not_visible_is_not_published() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = ready_node(&camera);
     let output = node
         .on_image(&image_16uc1(&camera, vec![HOME], 0, 2))
@@ -166,7 +167,7 @@ fn a_puck_not_visible_is_not_published() {
 
 #[test]
 fn frames_before_camera_info_are_skipped() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = TrackerNode::new(NodeConfig::default()).unwrap();
     let image = image_16uc1(&camera, vec![HOME, TARGET], 0, 1);
     assert_eq!(node.on_image(&image), Err(FrameProblem::NoCameraInfo));
@@ -182,7 +183,7 @@ fn frames_before_camera_info_are_skipped() {
 
 #[test]
 fn unusable_camera_info_is_rejected() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = TrackerNode::new(NodeConfig::default()).unwrap();
     let mut info = camera_info(&camera);
     info.k = [0.0; 9];
@@ -195,7 +196,7 @@ fn unusable_camera_info_is_rejected() {
 
 #[test]
 fn bad_frames_are_reported_not_panicked_on() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = ready_node(&camera);
     let good = image_16uc1(&camera, vec![HOME, TARGET], 5, 1);
 
@@ -243,7 +244,7 @@ fn bad_frames_are_reported_not_panicked_on() {
 
 #[test]
 fn stamps_must_increase() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut node = ready_node(&camera);
     assert!(
         node.on_image(&image_16uc1(&camera, vec![HOME, TARGET], 3, 1))
@@ -295,7 +296,7 @@ fn parameters_from_a_params_file() {
     assert!(
         node.camera_pose()
             .rotation
-            .angle_to(&DepthCamera::default_pose().rotation)
+            .angle_to(&default_pose().rotation)
             < 1e-9
     );
 

@@ -7,13 +7,14 @@ use puck_tracker::{
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::camera::default_pose;
 use simulator::camera::{CameraScene, DepthCamera, metres_to_millimetres};
 
 const HOME: [f64; 2] = [0.6, 0.0];
 const FRAME_S: f64 = 1.0 / 30.0;
 
 fn camera() -> DepthCamera {
-    DepthCamera::kinect_v1(DepthCamera::default_pose())
+    DepthCamera::kinect_v1(default_pose())
 }
 
 fn scene(pucks_xy_m: Vec<[f64; 2]>) -> CameraScene {
@@ -287,8 +288,9 @@ fn bad_inputs_do_not_panic() {
 /// rendered (pucks only, the stick is not rendered) and tracked; identities hold throughout.
 #[test]
 fn identities_through_the_demonstration_strike() {
-    use simulator::kinematics::DEFAULT_STICK_LINK;
-    use simulator::{Demonstration, HockeyWorld, RobotModel, SimulatorConfig};
+    use robot_model::kinematics::DEFAULT_STICK_LINK;
+    use robot_model::{Demonstration, RobotModel};
+    use simulator::{HockeyWorld, SimulatorConfig};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let config = SimulatorConfig::from_file(&root.join("params/simulator.yaml")).expect("config");
     let robot =

@@ -5,6 +5,7 @@ use std::time::{Duration, Instant};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::camera::default_pose;
 use simulator::camera::{CameraScene, DepthCamera, Roi};
 
 const RUNS: usize = 100;
@@ -15,7 +16,7 @@ fn median(mut samples: Vec<Duration>) -> Duration {
 }
 
 fn main() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let scene = CameraScene {
         puck_radius_m: 0.038,
         puck_height_m: 0.025,

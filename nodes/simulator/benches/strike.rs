@@ -7,8 +7,9 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use simulator::kinematics::DEFAULT_STICK_LINK;
-use simulator::{Demonstration, HockeyWorld, RobotModel, SimulatorConfig};
+use robot_model::kinematics::DEFAULT_STICK_LINK;
+use robot_model::{Demonstration, RobotModel};
+use simulator::{HockeyWorld, SimulatorConfig};
 
 const RUNS: usize = 200;
 

@@ -15,11 +15,9 @@
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
-use simulator::kinematics::{DEFAULT_STICK_LINK, Shape};
-use simulator::{
-    Demonstration, HockeyWorld, JOINT_COUNT, JointTrajectory, JointVector, RobotModel,
-    SimulatorConfig,
-};
+use robot_model::kinematics::{DEFAULT_STICK_LINK, Shape};
+use robot_model::{Demonstration, JOINT_COUNT, JointTrajectory, JointVector, RobotModel};
+use simulator::{HockeyWorld, SimulatorConfig};
 
 /// Sample rate of generated trajectories (and of the demonstration recording), Hz.
 const SAMPLE_RATE_HZ: f64 = 100.0;
@@ -244,7 +242,7 @@ impl<'a> SwingDesign<'a> {
     }
 }
 
-fn trajectory(samples: &[(f64, JointVector)]) -> Result<JointTrajectory, simulator::SimError> {
+fn trajectory(samples: &[(f64, JointVector)]) -> Result<JointTrajectory, robot_model::ModelError> {
     let times = samples.iter().map(|(time, _)| *time).collect();
     let positions: Vec<Vec<f64>> = samples.iter().map(|(_, q)| q.to_vec()).collect();
     JointTrajectory::new(times, &positions, None)

@@ -11,9 +11,11 @@ use std::path::Path;
 use serde::de::{self, IgnoredAny, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize};
 
+use robot_model::ModelError;
+use robot_model::kinematics::JointVector;
+use robot_model::reward::RewardZones;
+
 use crate::error::SimError;
-use crate::kinematics::JointVector;
-use crate::reward::RewardZones;
 
 /// The ROS 2 node name whose parameter section holds this configuration.
 pub const NODE_NAME: &str = "simulator";
@@ -148,7 +150,7 @@ pub struct StrikeConfig {
 impl SimulatorConfig {
     /// Reads a ROS 2 parameter YAML file (see the module docs).
     pub fn from_file(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -173,7 +175,7 @@ impl SimulatorConfig {
             if ok && value.is_finite() {
                 Ok(())
             } else {
-                Err(SimError::ConfigValue { key, value, reason })
+                Err(ModelError::ConfigValue { key, value, reason }.into())
             }
         }
         fn positive(key: &'static str, value: f64) -> Result<(), SimError> {
@@ -287,7 +289,7 @@ impl SimulatorConfig {
             self.strike.floor_stop_depth_m >= 0.0,
             "must not be negative",
         )?;
-        self.reward.validate()
+        self.reward.validate().map_err(SimError::from)
     }
 }
 
@@ -390,10 +392,10 @@ mod tests {
         let text = params_text().replace("mass_kg: 0.16", "mass_kg: -0.16");
         assert!(matches!(
             SimulatorConfig::from_ros_yaml(&text),
-            Err(SimError::ConfigValue {
+            Err(SimError::Model(ModelError::ConfigValue {
                 key: "puck.mass_kg",
                 ..
-            })
+            }))
         ));
     }
 }

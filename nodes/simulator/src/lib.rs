@@ -1,16 +1,16 @@
 //! The robot-hockey world of hockey-hireps (Daniel et al., ICRA 2013), as a plain library
-//! without DDS: a KUKA LWR 4+ with a hockey stick, read from `urdf/lwr4plus_hockey.urdf`,
-//! shoots a control puck at a target puck on a floor simulated with rapier3d.
+//! without DDS: a KUKA LWR 4+ with a hockey stick (the `robot_model` crate: URDF, kinematics,
+//! trajectories, the demonstration, rewards) shoots a control puck at a target puck on a floor
+//! simulated with rapier3d.
 //!
-//! - [`RobotModel`]: the URDF chain, limits and forward kinematics (on nalgebra).
-//! - [`JointTrajectory`]: a timed joint trajectory, validated (finite, 7 joints, increasing
-//!   times, URDF limits).
-//! - [`HockeyWorld`]: the physics. [`HockeyWorld::strike`] executes one trajectory and returns a
-//!   [`StrikeResult`] (puck paths, minimum puck gap, final positions, how it ended).
-//! - [`reward`]: the task's rewards as pure functions.
-//! - [`Demonstration`]: the recorded hitting motion `params/demonstration.csv` and its omega.
-//! - [`TrajectoryArm`]: the seam where a real arm replaces the simulator.
-//! - [`SimulatorConfig`]: every physical parameter, from `params/simulator.yaml`.
+//! - [`HockeyWorld`]: the physics. [`HockeyWorld::strike`] executes one
+//!   `robot_model::JointTrajectory` and returns a [`StrikeResult`] (puck paths, minimum puck gap,
+//!   final positions, how it ended). It is the simulated `robot_model::TrajectoryArm`.
+//! - [`camera`]: a simulated Kinect v1 ([`DepthCamera`]) rendering the pucks with the camera
+//!   model of `robot_model::camera`.
+//! - [`SimulatorConfig`]: every physical parameter, from `params/simulator.yaml`
+//!   ([`assets::SIMULATOR_PARAMS`] compiled in).
+//! - [`SimError`]: the robot model's errors and the simulator's own.
 //! - [`msg`] and [`node`]: the `simulator` ROS 2 node's message conversions and logic, still
 //!   without DDS; the DDS runner is the `ros` module (feature `ros`, the `simulator` binary).
 //!
@@ -42,26 +42,18 @@
 //! The hardest shot hits the control puck at the speed limit, so no other swing can do much
 //! better.
 
-pub mod arm;
+mod arm;
 pub mod assets;
 pub mod camera;
 pub mod config;
-pub mod demonstration;
 pub mod error;
-pub mod kinematics;
 pub mod msg;
 pub mod node;
-pub mod reward;
 #[cfg(feature = "ros")]
 pub mod ros;
-pub mod trajectory;
 pub mod world;
 
-pub use arm::TrajectoryArm;
-pub use camera::{CameraInfo, CameraScene, DepthCamera, NoiseModel, Roi, SceneBox};
+pub use camera::{CameraScene, DepthCamera, NoiseModel, Roi, SceneBox};
 pub use config::SimulatorConfig;
-pub use demonstration::Demonstration;
 pub use error::SimError;
-pub use kinematics::{JOINT_COUNT, JointVector, RobotModel};
-pub use trajectory::JointTrajectory;
 pub use world::{HockeyWorld, PuckEnd, PuckSample, StrikeEnd, StrikeResult};

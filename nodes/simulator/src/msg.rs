@@ -14,13 +14,13 @@ use hockey_msgs::msg::StrikeResult as StrikeResultMsg;
 use hockey_msgs::sensor_msgs::{CameraInfo as CameraInfoMsg, Image, JointState};
 use hockey_msgs::std_msgs::Header;
 use hockey_msgs::trajectory_msgs::{JointTrajectory as JointTrajectoryMsg, JointTrajectoryPoint};
+use robot_model::CameraInfo;
+use robot_model::kinematics::{JointVector, RobotModel};
+use robot_model::reward::strike_reward;
+use robot_model::trajectory::JointTrajectory;
 
-use crate::camera::CameraInfo;
 use crate::config::PuckConfig;
 use crate::error::SimError;
-use crate::kinematics::{JointVector, RobotModel};
-use crate::reward::strike_reward;
-use crate::trajectory::JointTrajectory;
 use crate::world::StrikeResult;
 
 /// Frame of every position the simulator publishes: z up, the robot base at the origin.
@@ -119,6 +119,7 @@ pub fn trajectory_from_msg(
         .collect();
     let positions: Vec<JointVector> = msg.points.iter().map(|p| reorder(&p.positions)).collect();
     JointTrajectory::from_joint_vectors(times, &positions, velocities.as_deref())
+        .map_err(SimError::from)
 }
 
 /// A trajectory as the arm topic carries it, joints in URDF order, each time rounded to the
@@ -289,32 +290,35 @@ pub fn depth_image_msg(info: &CameraInfo, millimetres: &[u16], stamp: Time) -> I
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assets;
-    use crate::camera::OPTICAL_FRAME_ID;
+    use robot_model::Demonstration;
+    use robot_model::ModelError;
+    use robot_model::assets::{DEMONSTRATION, URDF};
+    use robot_model::camera::OPTICAL_FRAME_ID;
+    use robot_model::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT};
+
+    use crate::assets::SIMULATOR_PARAMS;
     use crate::config::SimulatorConfig;
-    use crate::demonstration::Demonstration;
-    use crate::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT};
     use crate::world::{PuckEnd, PuckSample, StrikeEnd};
 
     fn robot() -> RobotModel {
-        RobotModel::from_urdf_str(assets::URDF, DEFAULT_STICK_LINK).expect("the URDF loads")
+        RobotModel::from_urdf_str(URDF, DEFAULT_STICK_LINK).expect("the URDF loads")
     }
 
     fn puck() -> PuckConfig {
-        SimulatorConfig::from_ros_yaml(assets::SIMULATOR_PARAMS)
+        SimulatorConfig::from_ros_yaml(SIMULATOR_PARAMS)
             .expect("the params parse")
             .puck
     }
 
     fn demonstration_msg() -> JointTrajectoryMsg {
         let demonstration =
-            Demonstration::from_csv_str(assets::DEMONSTRATION).expect("the demonstration parses");
+            Demonstration::from_csv_str(DEMONSTRATION).expect("the demonstration parses");
         trajectory_to_msg(demonstration.trajectory(), &robot())
     }
 
     #[test]
     fn a_demonstration_round_trips_to_the_nanosecond() {
-        let demonstration = Demonstration::from_csv_str(assets::DEMONSTRATION).unwrap();
+        let demonstration = Demonstration::from_csv_str(DEMONSTRATION).unwrap();
         let msg = demonstration_msg();
         let back = trajectory_from_msg(&msg, &robot()).unwrap();
         assert_eq!(back.positions(), demonstration.trajectory().positions());
@@ -410,7 +414,10 @@ mod tests {
             points: Vec::new(),
             ..good
         };
-        assert!(matches!(error(&empty), SimError::EmptyTrajectory));
+        assert!(matches!(
+            error(&empty),
+            SimError::Model(ModelError::EmptyTrajectory)
+        ));
     }
 
     #[test]
@@ -490,7 +497,13 @@ mod tests {
             control_xy_m: [0.6, 0.0],
             target_in_play: false,
         };
-        let failed = failed_strike_msg(&SimError::EmptyTrajectory, label, stamp(7), pucks, &puck);
+        let failed = failed_strike_msg(
+            &ModelError::EmptyTrajectory.into(),
+            label,
+            stamp(7),
+            pucks,
+            &puck,
+        );
         assert_eq!(failed.validate(), Ok(()));
         assert!(!failed.valid && !failed.target_in_play);
         assert_eq!(failed.failure_reason, "the trajectory has no points");

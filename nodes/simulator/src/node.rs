@@ -29,6 +29,10 @@ use hockey_msgs::srv::{ResetPuckRequest, ResetPuckResponse};
 use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::ModelError;
+use robot_model::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT, RobotModel};
+use robot_model::reward::RewardZones;
+use robot_model::trajectory::JointTrajectory;
 use serde::Deserialize;
 
 use crate::camera::{CameraScene, DepthCamera};
@@ -36,15 +40,11 @@ use crate::config::{
     ContactConfig, PhysicsConfig, PuckConfig, SceneConfig, SimulatorConfig, StrikeConfig,
 };
 use crate::error::SimError;
-use crate::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT, RobotModel};
 use crate::msg::{
     PucksAtRest, StrikeLabel, camera_info_msg, depth_image_msg, failed_strike_msg, joint_state,
     puck_point, puck_stamped, stamp, strike_result_msg, trajectory_from_msg,
 };
-use crate::reward::RewardZones;
-use crate::trajectory::JointTrajectory;
 use crate::world::{HockeyWorld, StrikeResult};
-use crate::{assets, camera};
 
 /// The arm driver topic (subscribed): `trajectory_msgs/JointTrajectory`, reliable(10).
 pub const ARM_TOPIC: &str = "/joint_trajectory_controller/joint_trajectory";
@@ -153,7 +153,11 @@ impl NodeConfig {
             if value.is_finite() && (low..=high).contains(&value) {
                 Ok(())
             } else {
-                Err(SimError::ConfigValue { key, value, reason })
+                Err(SimError::from(ModelError::ConfigValue {
+                    key,
+                    value,
+                    reason,
+                }))
             }
         };
         within(
@@ -189,14 +193,15 @@ impl NodeConfig {
 
     /// The robot: from `robot_description_file`, or the embedded URDF.
     pub fn robot(&self) -> Result<RobotModel, SimError> {
-        if self.robot_description_file.is_empty() {
-            RobotModel::from_urdf_str(assets::URDF, DEFAULT_STICK_LINK)
+        let robot = if self.robot_description_file.is_empty() {
+            RobotModel::from_urdf_str(robot_model::assets::URDF, DEFAULT_STICK_LINK)
         } else {
             RobotModel::from_urdf_file(
                 std::path::Path::new(&self.robot_description_file),
                 DEFAULT_STICK_LINK,
             )
-        }
+        };
+        robot.map_err(SimError::from)
     }
 }
 
@@ -262,7 +267,7 @@ impl SimulatorNode {
         let world = HockeyWorld::new(config.simulator_config(), config.robot()?)?;
         Ok(Self {
             control_xy_m: config.scene.control_home_xy_m,
-            camera: DepthCamera::kinect_v1(DepthCamera::default_pose()),
+            camera: DepthCamera::kinect_v1(robot_model::camera::default_pose()),
             config,
             world,
             time_ns: 0,
@@ -415,7 +420,7 @@ impl SimulatorNode {
         let depth =
             self.camera
                 .render_millimetres(&scene, None, &mut ChaCha8Rng::seed_from_u64(seed));
-        let info: &camera::CameraInfo = &self.camera.info;
+        let info: &robot_model::CameraInfo = &self.camera.info;
         [
             Publication::CameraInfo(Box::new(camera_info_msg(info, now))),
             Publication::DepthImage(depth_image_msg(info, &depth, now)),
@@ -498,14 +503,16 @@ impl SimulatorNode {
 #[cfg(test)]
 mod tests {
     use hockey_msgs::trajectory_msgs::JointTrajectoryPoint;
+    use robot_model::Demonstration;
+    use robot_model::assets::DEMONSTRATION;
     use ros_common::{NodeParams, ParamFile, RosArgs};
 
     use super::*;
-    use crate::demonstration::Demonstration;
+    use crate::assets::SIMULATOR_PARAMS;
     use crate::msg::{WORLD_FRAME_ID, trajectory_to_msg};
 
     fn params(extra: &[&str]) -> Result<NodeConfig, ros_common::Error> {
-        let file = ParamFile::parse("embedded params/simulator.yaml", assets::SIMULATOR_PARAMS)?;
+        let file = ParamFile::parse("embedded params/simulator.yaml", SIMULATOR_PARAMS)?;
         let mut argv = vec!["--ros-args"];
         for rule in extra {
             argv.extend(["-p", rule]);
@@ -519,7 +526,7 @@ mod tests {
     }
 
     fn demonstration_msg(node: &SimulatorNode) -> JointTrajectoryMsg {
-        let demonstration = Demonstration::from_csv_str(assets::DEMONSTRATION).unwrap();
+        let demonstration = Demonstration::from_csv_str(DEMONSTRATION).unwrap();
         trajectory_to_msg(demonstration.trajectory(), node.world().robot())
     }
 
@@ -548,7 +555,7 @@ mod tests {
         let config = params(&[]).unwrap();
         assert_eq!(
             config.simulator_config(),
-            SimulatorConfig::from_ros_yaml(assets::SIMULATOR_PARAMS).unwrap()
+            SimulatorConfig::from_ros_yaml(SIMULATOR_PARAMS).unwrap()
         );
         assert!(!config.publish_depth);
         assert_eq!(config.joint_state_rate_hz, 50.0);
@@ -563,10 +570,10 @@ mod tests {
         let bad = params(&["clock_period_s:=0.0"]).unwrap();
         assert!(matches!(
             SimulatorNode::new(bad),
-            Err(SimError::ConfigValue {
+            Err(SimError::Model(ModelError::ConfigValue {
                 key: "clock_period_s",
                 ..
-            })
+            }))
         ));
     }
 
@@ -648,7 +655,7 @@ mod tests {
         else {
             panic!("camera_info and image last");
         };
-        assert_eq!(info.header.frame_id, camera::OPTICAL_FRAME_ID);
+        assert_eq!(info.header.frame_id, robot_model::camera::OPTICAL_FRAME_ID);
         assert_eq!((image.width, image.height), (640, 480));
         assert_eq!(image.encoding, "16UC1");
         assert_eq!(image.validate(), Ok(()));

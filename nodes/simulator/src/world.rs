@@ -19,11 +19,12 @@ use rapier3d::prelude::{
     PhysicsPipeline, RigidBodyBuilder, RigidBodyHandle, RigidBodySet, SharedShape, SoftBodySet,
 };
 use rapier3d::prelude::{Pose, Real, Rotation, Vector};
+use robot_model::ModelError;
+use robot_model::kinematics::{JointVector, PlacedShape, RobotModel, Shape};
+use robot_model::trajectory::JointTrajectory;
 
 use crate::config::{ContactPair, PuckConfig, SimulatorConfig};
 use crate::error::SimError;
-use crate::kinematics::{JointVector, PlacedShape, RobotModel, Shape};
-use crate::trajectory::JointTrajectory;
 
 /// While both pucks rest, physics is skipped as long as the stick stays this far from them, m
 /// (well beyond rapier's 2 cm contact prediction distance plus one step of stick motion).
@@ -143,7 +144,7 @@ impl HockeyWorld {
             .zip(rest)
             .find(|(limit, value)| !(limit.lower..=limit.upper).contains(*value))
         {
-            return Err(SimError::ConfigValue {
+            return Err(ModelError::ConfigValue {
                 key: "scene.arm_rest_positions_rad",
                 value,
                 reason: if limit.lower < value {
@@ -151,7 +152,8 @@ impl HockeyWorld {
                 } else {
                     "below a joint's lower limit"
                 },
-            });
+            }
+            .into());
         }
         let materials = ColliderMaterials::new(&config);
         let puck = &config.puck;

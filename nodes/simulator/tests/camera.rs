@@ -2,9 +2,8 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use simulator::camera::{
-    CameraInfo, CameraScene, DepthCamera, NoiseModel, OPTICAL_FRAME_ID, Roi, metres_to_millimetres,
-};
+use robot_model::camera::{default_pose, looking_down};
+use simulator::camera::{CameraScene, DepthCamera, NoiseModel, Roi, metres_to_millimetres};
 
 fn scene(pucks_xy_m: Vec<[f64; 2]>) -> CameraScene {
     CameraScene {
@@ -18,21 +17,13 @@ fn scene(pucks_xy_m: Vec<[f64; 2]>) -> CameraScene {
 fn exact_camera() -> DepthCamera {
     DepthCamera {
         noise: NoiseModel::exact(),
-        ..DepthCamera::kinect_v1(DepthCamera::default_pose())
+        ..DepthCamera::kinect_v1(default_pose())
     }
 }
 
+/// (The intrinsics are `robot_model::camera`'s, tested there.)
 #[test]
-fn camera_info_is_the_kinect_v1() {
-    let info = CameraInfo::kinect_v1();
-    assert_eq!((info.width, info.height), (640, 480));
-    assert_eq!(
-        info.k,
-        [580.0, 0.0, 319.5, 0.0, 580.0, 239.5, 0.0, 0.0, 1.0]
-    );
-    assert_eq!(info.p[0..4], [580.0, 0.0, 319.5, 0.0]);
-    assert_eq!(info.d, [0.0; 5]);
-    assert_eq!(info.frame_id, OPTICAL_FRAME_ID);
+fn noise_model_is_the_kinect_v1() {
     let noise = NoiseModel::kinect_v1();
     assert!((noise.quantisation_step_m(2.0) - 0.0115).abs() < 0.0002);
     assert!((noise.axial_sigma_m(2.5) - (0.0012 + 0.0019 * 2.1 * 2.1)).abs() < 1e-12);
@@ -71,7 +62,7 @@ fn exact_geometry() {
 /// on the disparity grid, the dropout rate as configured.
 #[test]
 fn noise_statistics() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let image = camera.render_metres(&scene(vec![]), None, &mut rng);
     let valid: Vec<f64> = image
@@ -107,7 +98,7 @@ fn noise_statistics() {
 #[test]
 fn depth_outside_the_range_is_invalid() {
     for height in [0.7, 4.2] {
-        let camera = DepthCamera::kinect_v1(DepthCamera::looking_down([1.7, 0.0, height]));
+        let camera = DepthCamera::kinect_v1(looking_down([1.7, 0.0, height]));
         let mm = camera.render_millimetres(&scene(vec![]), None, &mut ChaCha8Rng::seed_from_u64(2));
         let valid = mm.iter().filter(|&&d| d != 0).count();
         assert!(valid < 2000, "{valid} valid pixels at {height} m");
@@ -145,7 +136,7 @@ fn roi_renders_only_its_pixels_and_matches_the_full_frame() {
 
 #[test]
 fn same_seed_same_image() {
-    let camera = DepthCamera::kinect_v1(DepthCamera::default_pose());
+    let camera = DepthCamera::kinect_v1(default_pose());
     let pucks = scene(vec![[0.6, 0.0], [1.3, -0.1]]);
     let a = camera.render_millimetres(&pucks, None, &mut ChaCha8Rng::seed_from_u64(9));
     let b = camera.render_millimetres(&pucks, None, &mut ChaCha8Rng::seed_from_u64(9));

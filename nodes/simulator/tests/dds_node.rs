@@ -16,10 +16,11 @@ use hockey_msgs::geometry_msgs::PointStamped;
 use hockey_msgs::msg::StrikeResult;
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest};
 use hockey_msgs::trajectory_msgs::JointTrajectory;
+use robot_model::Demonstration;
 use ros_common::{RosNode, qos, service};
 use simulator::msg::{trajectory_from_msg, trajectory_to_msg};
 use simulator::node::{ARM_TOPIC, NodeConfig};
-use simulator::{Demonstration, HockeyWorld, assets};
+use simulator::{HockeyWorld, assets};
 
 /// An unusual domain, so that even a mistake could not disturb a real ROS graph.
 const DOMAIN: u16 = 89;
@@ -67,7 +68,7 @@ async fn reset_and_strike_over_dds_match_the_in_process_world() -> anyhow::Resul
 
     // The same strike in process.
     let mut world = HockeyWorld::new(config.simulator_config(), config.robot()?)?;
-    let demonstration = Demonstration::from_csv_str(assets::DEMONSTRATION)?;
+    let demonstration = Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION)?;
     let trajectory = trajectory_to_msg(demonstration.trajectory(), world.robot());
     let start = world.target_start_from_seed(SEED);
     world.reset_episode(start);

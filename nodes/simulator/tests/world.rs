@@ -5,11 +5,9 @@ use std::path::{Path, PathBuf};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use simulator::kinematics::DEFAULT_STICK_LINK;
-use simulator::{
-    Demonstration, HockeyWorld, JOINT_COUNT, JointTrajectory, PuckEnd, RobotModel, SimError,
-    SimulatorConfig, StrikeEnd, TrajectoryArm,
-};
+use robot_model::kinematics::DEFAULT_STICK_LINK;
+use robot_model::{Demonstration, JOINT_COUNT, JointTrajectory, RobotModel, TrajectoryArm};
+use simulator::{HockeyWorld, PuckEnd, SimError, SimulatorConfig, StrikeEnd};
 
 fn workspace_file(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -8,12 +8,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::SimError;
+use crate::error::ModelError;
 
 /// Reward of one strike: minus the smallest control-to-target puck gap (m) during it.
 ///
-/// The gap is the one [`crate::StrikeResult::min_gap_m`] reports: centre distance minus twice
-/// the puck radius, 0 once the pucks touch, so every hit earns 0.
+/// The gap is the one the simulator crate's `StrikeResult::min_gap_m` reports: centre distance
+/// minus twice the puck radius, 0 once the pucks touch, so every hit earns 0.
 pub fn strike_reward(min_gap_m: f64) -> f64 {
     -min_gap_m
 }
@@ -47,10 +47,10 @@ impl RewardZones {
     }
 
     /// Checks that there is at least one zone and the borders are finite and increasing.
-    pub fn validate(&self) -> Result<(), SimError> {
+    pub fn validate(&self) -> Result<(), ModelError> {
         let first = self.edges_m.first().copied().unwrap_or(f64::NAN);
         if self.edges_m.len() < 2 || !first.is_finite() || first < 0.0 {
-            return Err(SimError::ConfigValue {
+            return Err(ModelError::ConfigValue {
                 key: "reward.edges_m",
                 value: first,
                 reason: "needs at least two borders, the first not negative",
@@ -61,14 +61,14 @@ impl RewardZones {
             .windows(2)
             .find(|edges| edges[1] <= edges[0] || !edges[1].is_finite())
         {
-            return Err(SimError::ConfigValue {
+            return Err(ModelError::ConfigValue {
                 key: "reward.edges_m",
                 value: edges[1],
                 reason: "borders must be finite and strictly increasing",
             });
         }
         if !self.base_xy_m.iter().all(|value| value.is_finite()) {
-            return Err(SimError::ConfigValue {
+            return Err(ModelError::ConfigValue {
                 key: "reward.base_xy_m",
                 value: self.base_xy_m[0],
                 reason: "must be finite",
@@ -139,7 +139,7 @@ mod tests {
         };
         assert!(matches!(
             zones.validate(),
-            Err(SimError::ConfigValue {
+            Err(ModelError::ConfigValue {
                 key: "reward.edges_m",
                 ..
             })

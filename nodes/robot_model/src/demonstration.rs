@@ -12,7 +12,7 @@
 
 use std::path::Path;
 
-use crate::error::SimError;
+use crate::error::ModelError;
 use crate::kinematics::{JOINT_COUNT, JointVector};
 use crate::trajectory::JointTrajectory;
 
@@ -30,8 +30,8 @@ pub struct Demonstration {
 
 impl Demonstration {
     /// Reads a demonstration CSV file (format in the module docs).
-    pub fn from_csv_file(path: &Path) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+    pub fn from_csv_file(path: &Path) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -40,12 +40,13 @@ impl Demonstration {
 
     /// Parses demonstration CSV text: a header whose first column is [`TIME_COLUMN`] followed
     /// by [`JOINT_COUNT`] joint columns, then at least three rows of numbers.
-    pub fn from_csv_str(text: &str) -> Result<Self, SimError> {
+    pub fn from_csv_str(text: &str) -> Result<Self, ModelError> {
         let mut lines = text
             .lines()
             .enumerate()
             .filter(|(_, line)| !line.trim().is_empty());
-        let header_error = |line: usize, message: String| SimError::Demonstration { line, message };
+        let header_error =
+            |line: usize, message: String| ModelError::Demonstration { line, message };
         let (header_index, header) = lines
             .next()
             .ok_or_else(|| header_error(1, "the file is empty".into()))?;
@@ -160,23 +161,23 @@ mod tests {
         let short = format!("{HEADER}0,0,0,0,0,0,0,0\n0.1,0,0,0,0,0,0\n");
         assert!(matches!(
             Demonstration::from_csv_str(&short),
-            Err(SimError::Demonstration { line: 3, .. })
+            Err(ModelError::Demonstration { line: 3, .. })
         ));
         let words = format!("{HEADER}0,0,0,0,0,zero,0,0\n");
         assert!(matches!(
             Demonstration::from_csv_str(&words),
-            Err(SimError::Demonstration { line: 2, .. })
+            Err(ModelError::Demonstration { line: 2, .. })
         ));
         assert!(matches!(
             Demonstration::from_csv_str("t,a1\n"),
-            Err(SimError::Demonstration { line: 1, .. })
+            Err(ModelError::Demonstration { line: 1, .. })
         ));
         let too_few = format!("{HEADER}0,0,0,0,0,0,0,0\n");
         assert!(Demonstration::from_csv_str(&too_few).is_err());
         let backwards = format!("{HEADER}0,0,0,0,0,0,0,0\n0.2,0,0,0,0,0,0,0\n0.1,0,0,0,0,0,0,0\n");
         assert!(matches!(
             Demonstration::from_csv_str(&backwards),
-            Err(SimError::NonIncreasingTime { point: 2, .. })
+            Err(ModelError::NonIncreasingTime { point: 2, .. })
         ));
     }
 }

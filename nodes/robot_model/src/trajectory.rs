@@ -1,7 +1,7 @@
 //! Timed joint trajectories, as a `trajectory_msgs/JointTrajectory` carries them: time stamps
 //! from the start of the motion, joint positions and optionally joint velocities.
 
-use crate::error::SimError;
+use crate::error::ModelError;
 use crate::kinematics::{JOINT_COUNT, JointVector, RobotModel};
 
 /// Relative slack on velocity limits, so that a trajectory sampled exactly at the limit is not
@@ -28,7 +28,7 @@ impl JointTrajectory {
         times: Vec<f64>,
         positions: &[Vec<f64>],
         velocities: Option<&[Vec<f64>]>,
-    ) -> Result<Self, SimError> {
+    ) -> Result<Self, ModelError> {
         Self::from_rows(times, positions, velocities)
     }
 
@@ -38,7 +38,7 @@ impl JointTrajectory {
         times: Vec<f64>,
         positions: &[JointVector],
         velocities: Option<&[JointVector]>,
-    ) -> Result<Self, SimError> {
+    ) -> Result<Self, ModelError> {
         Self::from_rows(times, positions, velocities)
     }
 
@@ -46,14 +46,14 @@ impl JointTrajectory {
         times: Vec<f64>,
         positions: &[R],
         velocities: Option<&[R]>,
-    ) -> Result<Self, SimError> {
+    ) -> Result<Self, ModelError> {
         if times.is_empty() {
-            return Err(SimError::EmptyTrajectory);
+            return Err(ModelError::EmptyTrajectory);
         }
         let mut previous = 0.0;
         for (point, &time) in times.iter().enumerate() {
             if !time.is_finite() {
-                return Err(SimError::NonFinite {
+                return Err(ModelError::NonFinite {
                     point,
                     what: "time".into(),
                     value: time,
@@ -65,7 +65,7 @@ impl JointTrajectory {
                 time > previous
             };
             if !increasing {
-                return Err(SimError::NonIncreasingTime {
+                return Err(ModelError::NonIncreasingTime {
                     point,
                     time,
                     previous,
@@ -171,12 +171,12 @@ impl JointTrajectory {
     /// Checks the trajectory against the robot's URDF limits: every position within the
     /// position limits; every given velocity, and the mean speed between consecutive points,
     /// within the velocity limits.
-    pub fn check_limits(&self, robot: &RobotModel) -> Result<(), SimError> {
+    pub fn check_limits(&self, robot: &RobotModel) -> Result<(), ModelError> {
         let limits = robot.joint_limits();
         for (point, positions) in self.positions.iter().enumerate() {
             for (limit, &value) in limits.iter().zip(positions) {
                 if value < limit.lower || value > limit.upper {
-                    return Err(SimError::PositionLimit {
+                    return Err(ModelError::PositionLimit {
                         point,
                         joint: limit.name.clone(),
                         value,
@@ -189,7 +189,7 @@ impl JointTrajectory {
         let speed_error = |point: usize, joint: usize, speed: f64| {
             let limit = &limits[joint];
             (speed > limit.velocity * (1.0 + VELOCITY_LIMIT_SLACK)).then(|| {
-                SimError::VelocityLimit {
+                ModelError::VelocityLimit {
                     point,
                     joint: limit.name.clone(),
                     speed,
@@ -222,9 +222,9 @@ fn joint_rows<R: AsRef<[f64]>>(
     times: &[f64],
     rows: &[R],
     what: &'static str,
-) -> Result<Vec<JointVector>, SimError> {
+) -> Result<Vec<JointVector>, ModelError> {
     if rows.len() != times.len() {
-        return Err(SimError::RowCountMismatch {
+        return Err(ModelError::RowCountMismatch {
             times: times.len(),
             rows: rows.len(),
             what,
@@ -234,14 +234,14 @@ fn joint_rows<R: AsRef<[f64]>>(
         .enumerate()
         .map(|(point, row)| {
             let row = row.as_ref();
-            let values: JointVector = row.try_into().map_err(|_| SimError::JointCount {
+            let values: JointVector = row.try_into().map_err(|_| ModelError::JointCount {
                 point,
                 expected: JOINT_COUNT,
                 got: row.len(),
                 what,
             })?;
             if let Some(joint) = values.iter().position(|value| !value.is_finite()) {
-                return Err(SimError::NonFinite {
+                return Err(ModelError::NonFinite {
                     point,
                     what: format!("{what} of joint {}", joint + 1),
                     value: values[joint],
@@ -274,19 +274,19 @@ mod tests {
         with_nan[3] = f64::NAN;
         assert!(matches!(
             JointTrajectory::new(vec![], &[], None),
-            Err(SimError::EmptyTrajectory)
+            Err(ModelError::EmptyTrajectory)
         ));
         assert!(matches!(
             JointTrajectory::new(vec![0.0, 1.0], &rows(&[zero, with_nan]), None),
-            Err(SimError::NonFinite { point: 1, .. })
+            Err(ModelError::NonFinite { point: 1, .. })
         ));
         assert!(matches!(
             JointTrajectory::new(vec![0.0, f64::INFINITY], &rows(&[zero, zero]), None),
-            Err(SimError::NonFinite { point: 1, .. })
+            Err(ModelError::NonFinite { point: 1, .. })
         ));
         assert!(matches!(
             JointTrajectory::new(vec![0.0], &[vec![0.0; 6]], None),
-            Err(SimError::JointCount {
+            Err(ModelError::JointCount {
                 point: 0,
                 got: 6,
                 ..
@@ -294,15 +294,15 @@ mod tests {
         ));
         assert!(matches!(
             JointTrajectory::new(vec![0.0, 1.0], &rows(&[zero]), None),
-            Err(SimError::RowCountMismatch { .. })
+            Err(ModelError::RowCountMismatch { .. })
         ));
         assert!(matches!(
             JointTrajectory::new(vec![0.0, 1.0, 1.0], &rows(&[zero, zero, zero]), None),
-            Err(SimError::NonIncreasingTime { point: 2, .. })
+            Err(ModelError::NonIncreasingTime { point: 2, .. })
         ));
         assert!(matches!(
             JointTrajectory::new(vec![-0.1], &rows(&[zero]), None),
-            Err(SimError::NonIncreasingTime { point: 0, .. })
+            Err(ModelError::NonIncreasingTime { point: 0, .. })
         ));
         assert!(matches!(
             JointTrajectory::new(
@@ -310,7 +310,7 @@ mod tests {
                 &rows(&[zero, zero]),
                 Some(&rows(&[zero, with_nan]))
             ),
-            Err(SimError::NonFinite { point: 1, .. })
+            Err(ModelError::NonFinite { point: 1, .. })
         ));
     }
 
@@ -323,14 +323,14 @@ mod tests {
         let beyond = JointTrajectory::new(vec![0.0, 10.0], &rows(&[zero, too_far]), None).unwrap();
         assert!(matches!(
             beyond.check_limits(&robot),
-            Err(SimError::PositionLimit { point: 1, ref joint, .. }) if joint == "lwr_joint_2"
+            Err(ModelError::PositionLimit { point: 1, ref joint, .. }) if joint == "lwr_joint_2"
         ));
         let mut moved = zero;
         moved[0] = 1.0;
         let too_fast = JointTrajectory::new(vec![0.0, 0.1], &rows(&[zero, moved]), None).unwrap();
         assert!(matches!(
             too_fast.check_limits(&robot),
-            Err(SimError::VelocityLimit { point: 1, .. })
+            Err(ModelError::VelocityLimit { point: 1, .. })
         ));
         let mut fast = zero;
         fast[6] = 100.0;
@@ -342,7 +342,7 @@ mod tests {
         .unwrap();
         assert!(matches!(
             given_too_fast.check_limits(&robot),
-            Err(SimError::VelocityLimit { point: 1, .. })
+            Err(ModelError::VelocityLimit { point: 1, .. })
         ));
         let fine = JointTrajectory::new(vec![0.0, 10.0], &rows(&[zero, moved]), None).unwrap();
         assert!(fine.check_limits(&robot).is_ok());

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use crate::error::SimError;
+use crate::error::ModelError;
 
 /// Number of actuated joints of the KUKA LWR 4+.
 pub const JOINT_COUNT: usize = 7;
@@ -132,8 +132,8 @@ pub struct RobotModel {
 
 impl RobotModel {
     /// Reads a URDF file; `stick_link` names the link whose collision shapes are the stick.
-    pub fn from_urdf_file(path: &Path, stick_link: &str) -> Result<Self, SimError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SimError::Io {
+    pub fn from_urdf_file(path: &Path, stick_link: &str) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
             path: path.to_path_buf(),
             source,
         })?;
@@ -146,7 +146,7 @@ impl RobotModel {
     /// joints (any number of fixed ones). Collision shapes of links attached to the root by fixed
     /// joints only become static scene obstacles; all other links' collisions are ignored (only
     /// the stick touches the pucks).
-    pub fn from_urdf_str(text: &str, stick_link: &str) -> Result<Self, SimError> {
+    pub fn from_urdf_str(text: &str, stick_link: &str) -> Result<Self, ModelError> {
         let robot = urdf_rs::read_from_string(text)?;
         let joint_by_child: HashMap<&str, &urdf_rs::Joint> = robot
             .joints
@@ -158,15 +158,15 @@ impl RobotModel {
             .iter()
             .map(|link| (link.name.as_str(), link))
             .collect();
-        let stick = links
-            .get(stick_link)
-            .ok_or_else(|| SimError::UrdfModel(format!("there is no link named `{stick_link}`")))?;
+        let stick = links.get(stick_link).ok_or_else(|| {
+            ModelError::UrdfModel(format!("there is no link named `{stick_link}`"))
+        })?;
 
         let mut joints_root_to_stick = Vec::new();
         let mut link = stick_link;
         while let Some(joint) = joint_by_child.get(link) {
             if joints_root_to_stick.len() > robot.joints.len() {
-                return Err(SimError::UrdfModel("the joint graph has a cycle".into()));
+                return Err(ModelError::UrdfModel("the joint graph has a cycle".into()));
             }
             joints_root_to_stick.push(*joint);
             link = joint.parent.link.as_str();
@@ -181,11 +181,11 @@ impl RobotModel {
                 urdf_rs::JointType::Revolute => {
                     let axis =
                         Unit::try_new(Vector3::from(joint.axis.xyz.0), 1e-9).ok_or_else(|| {
-                            SimError::UrdfModel(format!("joint `{}` has a zero axis", joint.name))
+                            ModelError::UrdfModel(format!("joint `{}` has a zero axis", joint.name))
                         })?;
                     let limit = &joint.limit;
                     if !(limit.lower < limit.upper && limit.velocity > 0.0) {
-                        return Err(SimError::UrdfModel(format!(
+                        return Err(ModelError::UrdfModel(format!(
                             "joint `{}` needs lower < upper and a positive velocity limit",
                             joint.name
                         )));
@@ -199,7 +199,7 @@ impl RobotModel {
                     Some((axis, limits.len() - 1))
                 }
                 ref other => {
-                    return Err(SimError::UrdfModel(format!(
+                    return Err(ModelError::UrdfModel(format!(
                         "joint `{}` is {other:?}; only revolute and fixed joints are supported",
                         joint.name
                     )));
@@ -211,13 +211,13 @@ impl RobotModel {
             });
         }
         if limits.len() != JOINT_COUNT {
-            return Err(SimError::UrdfModel(format!(
+            return Err(ModelError::UrdfModel(format!(
                 "the chain to `{stick_link}` has {} revolute joints, expected {JOINT_COUNT}",
                 limits.len()
             )));
         }
         if stick.collision.is_empty() {
-            return Err(SimError::UrdfModel(format!(
+            return Err(ModelError::UrdfModel(format!(
                 "link `{stick_link}` has no collision shapes"
             )));
         }
@@ -348,7 +348,7 @@ fn urdf_pose(pose: &urdf_rs::Pose) -> Isometry3<f64> {
 fn placed_shapes(
     link: &urdf_rs::Link,
     link_pose: &Isometry3<f64>,
-) -> Result<Vec<PlacedShape>, SimError> {
+) -> Result<Vec<PlacedShape>, ModelError> {
     link.collision
         .iter()
         .map(|collision| {
@@ -362,7 +362,7 @@ fn placed_shapes(
                 },
                 urdf_rs::Geometry::Sphere { radius } => Shape::Sphere { radius },
                 ref other => {
-                    return Err(SimError::UrdfModel(format!(
+                    return Err(ModelError::UrdfModel(format!(
                         "link `{}`: collision geometry {other:?} is not supported \
                          (use box, cylinder or sphere)",
                         link.name
@@ -450,11 +450,11 @@ mod tests {
         let text = urdf_text();
         assert!(matches!(
             RobotModel::from_urdf_str(&text, "no_such_link"),
-            Err(SimError::UrdfModel(message)) if message.contains("no_such_link")
+            Err(ModelError::UrdfModel(message)) if message.contains("no_such_link")
         ));
         assert!(matches!(
             RobotModel::from_urdf_str(&text, "lwr_link_4"),
-            Err(SimError::UrdfModel(message)) if message.contains("4 revolute joints")
+            Err(ModelError::UrdfModel(message)) if message.contains("4 revolute joints")
         ));
         let prismatic = text.replacen(
             r#"name="lwr_joint_3" type="revolute""#,
@@ -463,11 +463,11 @@ mod tests {
         );
         assert!(matches!(
             RobotModel::from_urdf_str(&prismatic, DEFAULT_STICK_LINK),
-            Err(SimError::UrdfModel(message)) if message.contains("lwr_joint_3")
+            Err(ModelError::UrdfModel(message)) if message.contains("lwr_joint_3")
         ));
         assert!(matches!(
             RobotModel::from_urdf_str("<robot", DEFAULT_STICK_LINK),
-            Err(SimError::UrdfParse(_))
+            Err(ModelError::UrdfParse(_))
         ));
     }
 }
