@@ -17,21 +17,13 @@ use hockey_msgs::geometry_msgs::{Point, PointStamped};
 use hockey_msgs::sensor_msgs::{CameraInfo, Image};
 use hockey_msgs::std_msgs::Header;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
+use robot_model::camera::{DEFAULT_CAMERA_ORIENTATION_XYZW, DEFAULT_CAMERA_POSITION_M};
 use serde::Deserialize;
 
 use crate::{
     DepthImage, DetectorConfig, Intrinsics, PuckObservation, PuckTracker, TrackerConfig,
     TrackerError,
 };
-
-/// Default camera position in the base frame, m: a copy of the simulator's
-/// `DepthCamera::default_pose()` (2.2 m above (1.7, 0)), copied so that this crate does not
-/// depend on the simulator at run time.
-pub const DEFAULT_CAMERA_POSITION_M: [f64; 3] = [1.7, 0.0, 2.2];
-/// Default camera orientation (optical frame in the base frame) as quaternion x, y, z, w: looking
-/// straight down with image x along base +x, i.e. a half turn about base x (roll = pi). A copy
-/// of the simulator's `DepthCamera::default_pose()`.
-pub const DEFAULT_CAMERA_ORIENTATION_XYZW: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
 
 /// The node's parameters (all optional; unknown keys are rejected by ros_common).
 ///

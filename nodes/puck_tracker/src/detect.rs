@@ -22,15 +22,17 @@ pub struct Intrinsics {
 }
 
 impl Intrinsics {
-    /// The Kinect v1 depth camera: 640x480, fx = fy = 580 px, cx = 319.5, cy = 239.5 px.
+    /// The Kinect v1 depth camera of `robot_model::camera::CameraInfo::kinect_v1`: 640x480,
+    /// fx = fy = 580 px, cx = 319.5, cy = 239.5 px.
     pub fn kinect_v1() -> Self {
+        let info = robot_model::CameraInfo::kinect_v1();
         Self {
-            width: 640,
-            height: 480,
-            fx: 580.0,
-            fy: 580.0,
-            cx: 319.5,
-            cy: 239.5,
+            width: info.width as usize,
+            height: info.height as usize,
+            fx: info.fx(),
+            fy: info.fy(),
+            cx: info.cx(),
+            cy: info.cy(),
         }
     }
 
