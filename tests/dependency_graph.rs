@@ -1,0 +1,66 @@
+//! The nodes that need the robot but not the physics build without it: dmp_executor,
+//! episode_manager and puck_tracker (default features, so with their DDS runners) have neither
+//! rapier3d nor the simulator among their normal dependencies, and robot_model has neither the
+//! physics nor DDS. Read from `cargo tree --offline` (the lock file and the local registry
+//! cache; no network, no build).
+
+use std::collections::BTreeSet;
+use std::process::Command;
+
+/// The names of the packages in the normal-dependency tree of `package` (itself included), with
+/// its default features.
+fn normal_dependencies(package: &str) -> BTreeSet<String> {
+    let output = Command::new(env!("CARGO"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["tree", "--offline", "--prefix", "none"])
+        .args(["-e", "normal", "-p", package])
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run `cargo tree -p {package}`: {e}"));
+    assert!(
+        output.status.success(),
+        "`cargo tree -p {package}` failed ({}):\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let names: BTreeSet<String> = String::from_utf8(output.stdout)
+        .expect("cargo tree prints UTF-8")
+        .lines()
+        .filter_map(|line| line.split_whitespace().next())
+        .map(str::to_owned)
+        .collect();
+    assert!(
+        names.contains(package),
+        "`cargo tree -p {package}` does not list {package} itself: {names:?}"
+    );
+    names
+}
+
+#[test]
+fn nodes_without_physics_do_not_pull_in_rapier3d() {
+    for package in ["dmp_executor", "episode_manager", "puck_tracker"] {
+        let names = normal_dependencies(package);
+        // The default features were in effect: the DDS runner (`ros`) is there.
+        assert!(
+            names.contains("ros2-client"),
+            "{package}: no ros2-client, so not the default features: {names:?}"
+        );
+        assert!(names.contains("robot_model"), "{package}: {names:?}");
+        for unwanted in ["rapier3d", "simulator"] {
+            assert!(
+                !names.contains(unwanted),
+                "{package} depends on {unwanted} (cargo tree -e normal -p {package} -i {unwanted})"
+            );
+        }
+    }
+}
+
+#[test]
+fn robot_model_has_neither_physics_nor_dds() {
+    let names = normal_dependencies("robot_model");
+    for unwanted in ["rapier3d", "ros2-client", "simulator", "serde_yaml"] {
+        assert!(
+            !names.contains(unwanted),
+            "robot_model depends on {unwanted} (cargo tree -e normal -p robot_model -i {unwanted})"
+        );
+    }
+}
