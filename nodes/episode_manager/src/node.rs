@@ -23,8 +23,8 @@ use hockey_msgs::std_msgs::Header;
 use learner::{Decision, EpisodeSample, HealthReport, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::reward::{RewardZones, strike_reward};
 use serde::Deserialize;
-use simulator::reward::{RewardZones, strike_reward};
 
 use crate::{EpisodeError, InvalidEpisode, Policy, Task, TaskError, Transition};
 
@@ -259,7 +259,7 @@ pub enum ConfigError {
     },
     /// Reward zones that are no zones.
     #[error("parameter reward.edges_m: {0}")]
-    Reward(simulator::SimError),
+    Reward(robot_model::ModelError),
     /// Nothing to run.
     #[error("parameter 'episodes' must be at least 1")]
     NoEpisodes,
