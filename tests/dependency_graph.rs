@@ -7,27 +7,32 @@
 use std::collections::BTreeSet;
 use std::process::Command;
 
-/// The names of the packages in the normal-dependency tree of `package` (itself included), with
-/// its default features.
-fn normal_dependencies(package: &str) -> BTreeSet<String> {
+/// The names of the packages `cargo tree --offline --prefix none <args>` lists.
+fn tree(args: &[&str]) -> BTreeSet<String> {
     let output = Command::new(env!("CARGO"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .args(["tree", "--offline", "--prefix", "none"])
-        .args(["-e", "normal", "-p", package])
+        .args(args)
         .output()
-        .unwrap_or_else(|e| panic!("cannot run `cargo tree -p {package}`: {e}"));
+        .unwrap_or_else(|e| panic!("cannot run `cargo tree {args:?}`: {e}"));
     assert!(
         output.status.success(),
-        "`cargo tree -p {package}` failed ({}):\n{}",
+        "`cargo tree {args:?}` failed ({}):\n{}",
         output.status,
         String::from_utf8_lossy(&output.stderr)
     );
-    let names: BTreeSet<String> = String::from_utf8(output.stdout)
+    String::from_utf8(output.stdout)
         .expect("cargo tree prints UTF-8")
         .lines()
         .filter_map(|line| line.split_whitespace().next())
         .map(str::to_owned)
-        .collect();
+        .collect()
+}
+
+/// The names of the packages in the normal-dependency tree of `package` (itself included), with
+/// its default features.
+fn normal_dependencies(package: &str) -> BTreeSet<String> {
+    let names = tree(&["-e", "normal", "-p", package]);
     assert!(
         names.contains(package),
         "`cargo tree -p {package}` does not list {package} itself: {names:?}"
@@ -63,4 +68,16 @@ fn robot_model_has_neither_physics_nor_dds() {
             "robot_model depends on {unwanted} (cargo tree -e normal -p robot_model -i {unwanted})"
         );
     }
+}
+
+/// One YAML reader for parameter files (ros_config's, rcl's rules): serde_yaml (archived, other
+/// typing rules) is nowhere in the workspace, not even among the tests' dependencies.
+#[test]
+fn the_workspace_has_no_serde_yaml() {
+    let names = tree(&["--workspace", "-e", "normal,dev,build"]);
+    assert!(names.contains("ros_config"), "{names:?}");
+    assert!(
+        !names.contains("serde_yaml"),
+        "serde_yaml is back (cargo tree --workspace -e normal,dev,build -i serde_yaml)"
+    );
 }

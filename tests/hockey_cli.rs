@@ -254,7 +254,7 @@ fn every_params_file_parses() {
                     );
                 }
                 "/puck_tracker" => {
-                    node_config::<puck_tracker::adapter::NodeConfig>(&file, "/puck_tracker", None);
+                    node_config::<puck_tracker::node::NodeConfig>(&file, "/puck_tracker", None);
                 }
                 "/episode_manager" => {
                     node_config::<episode_manager::node::ManagerConfig>(

@@ -22,15 +22,15 @@
 //! a puck is at rest after several slow frames, and a puck without a detection is
 //! [`PuckObservation::NotVisible`], never a guessed position.
 //!
-//! The ROS 2 node (`puck_tracker` binary) is a thin adapter: [`adapter`] holds its parameters
+//! The ROS 2 node (`puck_tracker` binary) is a thin adapter: [`node`] holds its parameters
 //! and per-message logic without DDS, `ros` (feature `ros`, default) the DDS runner.
 //!
 //! Frames: base (z up, floor z = 0, x toward the zones) and the camera's optical frame (z
 //! forward, x right, y down); the camera pose is the optical frame's pose in the base frame.
 
-pub mod adapter;
 pub mod detect;
 pub mod error;
+pub mod node;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod track;

@@ -1,5 +1,5 @@
 //! The `puck_tracker` ROS 2 node: depth images + camera_info in, puck positions out. See the
-//! `puck_tracker::ros` and `puck_tracker::adapter` modules.
+//! `puck_tracker::ros` and `puck_tracker::node` modules.
 //!
 //! ```text
 //! puck_tracker --ros-args -r depth/image_raw:=/kinect/depth/image_raw \

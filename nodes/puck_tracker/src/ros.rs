@@ -1,5 +1,5 @@
 //! The DDS runner (feature `ros`): subscribes the depth image and camera_info, feeds them to a
-//! [`TrackerNode`] and publishes its points. All decisions are in [`crate::adapter`].
+//! [`TrackerNode`] and publishes its points. All decisions are in [`crate::node`].
 //!
 //! | topic (as written, remappable) | type | QoS |
 //! |---|---|---|
@@ -15,7 +15,7 @@ use hockey_msgs::std_msgs::String as StringMsg;
 use ros_common::{RosNode, qos};
 use tokio::task::JoinHandle;
 
-use crate::adapter::{
+use crate::node::{
     CAMERA_INFO_TOPIC, CONTROL_TOPIC, IMAGE_TOPIC, NodeConfig, STATUS_TOPIC, TARGET_TOPIC, Topic,
     TrackerNode, WarnThrottle,
 };
@@ -32,7 +32,7 @@ pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> a
 pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
     let config: NodeConfig = node.config()?;
     let publish_status = config.publish_status;
-    let mut logic = TrackerNode::new(config).map_err(anyhow::Error::msg)?;
+    let mut logic = TrackerNode::new(config)?;
     let fqn = node.fully_qualified_name();
     let names = node.names();
     let pose = logic.camera_pose();
@@ -67,7 +67,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
         let info_stream = infos.async_stream();
         futures::pin_mut!(image_stream, info_stream);
         let mut throttle = WarnThrottle::default();
-        let warn = |problem: &crate::adapter::FrameProblem, throttle: &mut WarnThrottle| {
+        let warn = |problem: &crate::node::FrameProblem, throttle: &mut WarnThrottle| {
             if throttle.should_log(problem) {
                 log::warn!("{fqn}: {problem}");
             }

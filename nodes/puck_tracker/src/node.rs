@@ -25,6 +25,27 @@ use crate::{
     TrackerError,
 };
 
+/// Parameters the tracker node cannot run with (the message names the parameter).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// A camera coordinate that is NaN or infinite.
+    #[error("{0} must be finite")]
+    NotFinite(&'static str),
+    /// Both ways of giving the camera's orientation.
+    #[error("give camera.orientation_xyzw or camera.rpy_rad, not both")]
+    TwoOrientations,
+    /// An orientation that is no rotation.
+    #[error("camera.orientation_xyzw must be a finite, non-zero quaternion (x, y, z, w)")]
+    Quaternion,
+    /// Tracker or detector knobs the tracker refuses.
+    #[error("invalid parameters: {0}")]
+    Tracker(TrackerError),
+    /// No frame to publish the points in.
+    #[error("base_frame_id must not be empty")]
+    NoBaseFrame,
+}
+
 /// The node's parameters (all optional; unknown keys are rejected by ros_common).
 ///
 /// ```yaml
@@ -82,18 +103,16 @@ pub struct CameraPoseConfig {
 
 impl CameraPoseConfig {
     /// The pose, or a message naming the bad parameter.
-    pub fn pose(&self) -> Result<Isometry3<f64>, String> {
+    pub fn pose(&self) -> Result<Isometry3<f64>, ConfigError> {
         let [x, y, z] = self.position_m.unwrap_or(DEFAULT_CAMERA_POSITION_M);
         if ![x, y, z].iter().all(|c| c.is_finite()) {
-            return Err("camera.position_m must be finite".into());
+            return Err(ConfigError::NotFinite("camera.position_m"));
         }
         let rotation = match (self.orientation_xyzw, self.rpy_rad) {
-            (Some(_), Some(_)) => {
-                return Err("give camera.orientation_xyzw or camera.rpy_rad, not both".into());
-            }
+            (Some(_), Some(_)) => return Err(ConfigError::TwoOrientations),
             (None, Some([roll, pitch, yaw])) => {
                 if ![roll, pitch, yaw].iter().all(|c| c.is_finite()) {
-                    return Err("camera.rpy_rad must be finite".into());
+                    return Err(ConfigError::NotFinite("camera.rpy_rad"));
                 }
                 UnitQuaternion::from_euler_angles(roll, pitch, yaw)
             }
@@ -102,11 +121,7 @@ impl CameraPoseConfig {
                 let q = Quaternion::new(qw, qx, qy, qz);
                 let norm = q.norm();
                 if !(norm.is_finite() && norm > 1e-6) {
-                    return Err(
-                        "camera.orientation_xyzw must be a finite, non-zero quaternion \
-                                (x, y, z, w)"
-                            .into(),
-                    );
+                    return Err(ConfigError::Quaternion);
                 }
                 UnitQuaternion::from_quaternion(q)
             }
@@ -317,13 +332,13 @@ pub struct TrackerNode {
 impl TrackerNode {
     /// Checks the configuration (camera pose and tracker knobs, with Kinect v1 intrinsics as a
     /// stand-in until camera_info arrives).
-    pub fn new(config: NodeConfig) -> Result<Self, String> {
+    pub fn new(config: NodeConfig) -> Result<Self, ConfigError> {
         let camera_pose = config.camera.pose()?;
         let tracker_config = config.tracker_config();
         PuckTracker::new(tracker_config.clone(), Intrinsics::kinect_v1(), camera_pose)
-            .map_err(|e| format!("invalid parameters: {e}"))?;
+            .map_err(ConfigError::Tracker)?;
         if config.base_frame_id.is_empty() {
-            return Err("base_frame_id must not be empty".into());
+            return Err(ConfigError::NoBaseFrame);
         }
         Ok(Self {
             config,

@@ -4,7 +4,7 @@
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::sensor_msgs::{CameraInfo, Image};
 use hockey_msgs::std_msgs::Header;
-use puck_tracker::adapter::{FrameProblem, NodeConfig, Topic, TrackerNode, WarnThrottle};
+use puck_tracker::node::{FrameProblem, NodeConfig, Topic, TrackerNode, WarnThrottle};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::camera::default_pose;
@@ -103,7 +103,7 @@ fn distance(point: &hockey_msgs::geometry_msgs::PointStamped, xy: [f64; 2]) -> f
 }
 
 fn point(
-    output: &puck_tracker::adapter::FrameOutput,
+    output: &puck_tracker::node::FrameOutput,
     topic: Topic,
 ) -> Option<&hockey_msgs::geometry_msgs::PointStamped> {
     output
@@ -314,5 +314,10 @@ fn parameters_from_a_params_file() {
     let mut both = NodeConfig::default();
     both.camera.rpy_rad = Some([0.0; 3]);
     both.camera.orientation_xyzw = Some([0.0, 0.0, 0.0, 1.0]);
-    assert!(TrackerNode::new(both).unwrap_err().contains("not both"));
+    assert!(
+        TrackerNode::new(both)
+            .unwrap_err()
+            .to_string()
+            .contains("not both")
+    );
 }
