@@ -27,6 +27,31 @@ pub fn progress(total: u64, label: &str) -> ProgressBar {
     bar
 }
 
+/// The mean policy's held-out reward by budget (episodes seen); `None` where it could not be
+/// played.
+pub type HeldoutRewards = Vec<(usize, Option<f64>)>;
+
+/// [`learn`], and with `evaluate` also the mean policy's held-out reward at every budget of
+/// [`budgets`], played in `heldout` (a world of its own, so the run's episodes are those of a
+/// run without it). Returns the records and the held-out rewards by budget.
+#[allow(clippy::too_many_arguments)]
+pub fn learn_and_evaluate<T: Task, H: Task>(
+    task: &mut T,
+    heldout: &mut H,
+    learner: &mut Learner,
+    evaluate: bool,
+    seed: u64,
+    episodes: u64,
+    bar: &ProgressBar,
+    inspect: impl FnMut(&T, &EpisodeRecord),
+) -> Result<(Vec<EpisodeRecord>, HeldoutRewards)> {
+    let window = learner.config().episodes_per_iteration;
+    let budgets = if evaluate { budgets(episodes) } else { vec![] };
+    let mut evaluated = Evaluated::new(learner, budgets, |l| heldout_reward(heldout, l));
+    let records = learn(task, &mut evaluated, window, seed, episodes, bar, inspect)?;
+    Ok((records, evaluated.heldout))
+}
+
 /// Trains `learner` on `task` with run seed `seed`; `inspect` sees the task after every valid
 /// episode. The progress bar shows the mean reward over the last `window` episodes.
 pub fn learn<T: Task>(

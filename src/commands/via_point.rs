@@ -60,24 +60,16 @@ pub fn run(args: &ViaPointArgs) -> Result<()> {
             seed,
         )?;
         let mut heldout_task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
-        let budgets = if evaluate {
-            training::budgets(args.episodes)
-        } else {
-            vec![]
-        };
-        let mut evaluated = training::Evaluated::new(&mut learner, budgets, |l| {
-            training::heldout_reward(&mut heldout_task, l)
-        });
-        let records = training::learn(
+        let (records, heldout) = training::learn_and_evaluate(
             &mut task,
-            &mut evaluated,
-            config.episodes_per_iteration,
+            &mut heldout_task,
+            &mut learner,
+            evaluate,
             seed,
             args.episodes,
             bar,
             |_, _| {},
         )?;
-        let heldout = evaluated.heldout;
         write_run(
             dir,
             &format!("via-point, {}, seed {seed}", algorithm.name()),

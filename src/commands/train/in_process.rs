@@ -55,24 +55,16 @@ pub(super) fn run(
     // The mean policy's held-out episodes run in a world of their own (ground truth).
     let mut heldout_task = HockeyTask::embedded()?;
     heldout_task.set_target_start(args.target_start);
-    let budgets = if evaluate {
-        training::budgets(episodes)
-    } else {
-        vec![]
-    };
-    let mut evaluated = training::Evaluated::new(&mut learner, budgets, |l| {
-        training::heldout_reward(&mut heldout_task, l)
-    });
-    let records = training::learn(
+    let (records, heldout) = training::learn_and_evaluate(
         &mut task,
-        &mut evaluated,
-        config.episodes_per_iteration,
+        &mut heldout_task,
+        &mut learner,
+        evaluate,
         seed,
         episodes,
         bar,
         |t, r| keep(t, r),
     )?;
-    let heldout = evaluated.heldout;
     let (zones, physics) = (task.zones(), task.physics_time());
     let total = started.elapsed().as_secs_f64();
     let physics = physics.as_secs_f64();
