@@ -114,34 +114,13 @@ impl NodeLaunch {
             args.extend(["--params-file".to_owned(), file.display().to_string()]);
         }
         for (name, value) in &self.params {
-            args.extend(["-p".to_owned(), format!("{name}:={}", yaml_value(value))]);
+            // ParamValue's Display is YAML that reads back as the same value.
+            args.extend(["-p".to_owned(), format!("{name}:={value}")]);
         }
         for (from, to) in &self.remaps {
             args.extend(["-r".to_owned(), format!("{from}:={to}")]);
         }
         args
-    }
-}
-
-/// A parameter value as the YAML of a `-p` rule: doubles keep their full precision and a
-/// decimal point (so `1.0` stays a double), strings are quoted (so `true` stays a string).
-fn yaml_value(value: &ParamValue) -> String {
-    fn quoted(text: &str) -> String {
-        format!("'{}'", text.replace('\'', "''"))
-    }
-    fn list<T>(items: &[T], one: impl Fn(&T) -> String) -> String {
-        let items: Vec<String> = items.iter().map(one).collect();
-        format!("[{}]", items.join(", "))
-    }
-    match value {
-        ParamValue::Bool(v) => v.to_string(),
-        ParamValue::Integer(v) => v.to_string(),
-        ParamValue::Double(v) => format!("{v:?}"),
-        ParamValue::String(v) => quoted(v),
-        ParamValue::BoolArray(v) => list(v, ToString::to_string),
-        ParamValue::IntegerArray(v) => list(v, ToString::to_string),
-        ParamValue::DoubleArray(v) => list(v, |x| format!("{x:?}")),
-        ParamValue::StringArray(v) => list(v, |x| quoted(x)),
     }
 }
 

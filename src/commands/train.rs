@@ -63,9 +63,9 @@ pub struct TrainArgs {
 impl TrainArgs {
     /// The flags of a saved `hockey train` command line (`[executable, "train", flags...]`).
     fn from_saved(command: &[String]) -> Result<Self> {
-        let Some(("train", _)) = command.get(1).map(|s| (s.as_str(), ())) else {
+        if command.get(1).map(String::as_str) != Some("train") {
             bail!("not a `hockey train` command line: {command:?}");
-        };
+        }
         let matches =
             Self::augment_args(clap::Command::new("train")).try_get_matches_from(&command[1..])?;
         Ok(Self::from_arg_matches(&matches)?)

@@ -16,7 +16,7 @@ use ros_common::{Clock, RosArgs, RosNode, RosNodeBuilder, qos};
 use tokio::task::JoinHandle;
 
 use crate::node::{
-    Answer, DEFAULT_PARAMS, DEFAULT_PARAMS_LABEL, LearnerNode, NodeConfig, NodeError,
+    Answer, DEFAULT_PARAMS, DEFAULT_PARAMS_LABEL, LearnerNode, NODE_NAME, NodeConfig, NodeError,
 };
 
 /// Decision requests of the episode manager.
@@ -31,7 +31,7 @@ pub const STATUS_TOPIC: &str = "~/status";
 /// The node named `learner` with `args`, its embedded parameter file below every
 /// `--params-file`.
 pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
-    RosNode::builder("learner")
+    RosNode::builder(NODE_NAME)
         .defaults(DEFAULT_PARAMS_LABEL, DEFAULT_PARAMS)
         .map(|b| b.args(args))
 }

@@ -122,8 +122,13 @@ impl ParamValue {
 }
 
 impl fmt::Display for ParamValue {
-    /// YAML-like: `0.3`, `'text'`, `[1, 2]`.
+    /// As YAML that a parameter file or `-p` rule reads back as the same value: `0.3`, `1.0`
+    /// (a double keeps its decimal point and full precision), `'it''s'` (strings quoted, so
+    /// `'true'` stays a string), `[1, 2]`.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fn quoted(text: &str) -> String {
+            format!("'{}'", text.replace('\'', "''"))
+        }
         fn list<T>(f: &mut fmt::Formatter<'_>, items: &[T], one: fn(&T) -> String) -> fmt::Result {
             let items: Vec<String> = items.iter().map(one).collect();
             write!(f, "[{}]", items.join(", "))
@@ -132,11 +137,11 @@ impl fmt::Display for ParamValue {
             ParamValue::Bool(v) => write!(f, "{v}"),
             ParamValue::Integer(v) => write!(f, "{v}"),
             ParamValue::Double(v) => write!(f, "{v:?}"),
-            ParamValue::String(v) => write!(f, "'{v}'"),
+            ParamValue::String(v) => f.write_str(&quoted(v)),
             ParamValue::BoolArray(v) => list(f, v, |x| x.to_string()),
             ParamValue::IntegerArray(v) => list(f, v, |x| x.to_string()),
             ParamValue::DoubleArray(v) => list(f, v, |x| format!("{x:?}")),
-            ParamValue::StringArray(v) => list(f, v, |x| format!("'{x}'")),
+            ParamValue::StringArray(v) => list(f, v, |x| quoted(x)),
         }
     }
 }

@@ -17,18 +17,10 @@ use crate::node_set::{self, NodeLaunch, NodeName};
 use crate::report;
 use ros_common::ParamValue;
 
-/// A seed as the integer parameter the nodes read.
-fn seed_param(seed: u64) -> Result<ParamValue> {
-    Ok(ParamValue::Integer(
-        i64::try_from(seed).context("the seed exceeds a ROS 2 integer")?,
-    ))
-}
-
-/// An episode count as the integer parameter the episode manager reads.
-fn episodes_param(episodes: u64) -> Result<ParamValue> {
-    Ok(ParamValue::Integer(
-        i64::try_from(episodes).context("--episodes exceeds a ROS 2 integer")?,
-    ))
+/// A count or seed as a ROS 2 integer parameter (an i64).
+fn integer_param(value: u64, what: &str) -> Result<ParamValue> {
+    let value = i64::try_from(value).with_context(|| format!("{what} exceeds a ROS 2 integer"))?;
+    Ok(ParamValue::Integer(value))
 }
 
 /// Trains hockey over DDS: the five nodes as child processes, results read back over DDS,
@@ -68,7 +60,7 @@ pub(super) fn run(
     let sim_time = || launch().param("use_sim_time", ParamValue::Bool(true));
     let mut learner = sim_time()
         .param("algorithm", ParamValue::String(algorithm.name().into()))
-        .param("seed", seed_param(seed)?)
+        .param("seed", integer_param(seed, "the seed")?)
         .param(
             "initial_mean",
             ParamValue::DoubleArray(initial.mean.clone()),
@@ -82,8 +74,8 @@ pub(super) fn run(
         learner = learner.param_group("model", &model)?;
     }
     let mut manager = sim_time()
-        .param("episodes", episodes_param(args.episodes)?)
-        .param("seed", seed_param(seed)?)
+        .param("episodes", integer_param(args.episodes, "--episodes")?)
+        .param("seed", integer_param(seed, "the seed")?)
         .param("progress_file", path(&state.join("episode_manager.json")))
         .param("results_file", path(&state.join("episode_results.jsonl")));
     if args.target_start == TargetStart::Fixed {
