@@ -1,0 +1,253 @@
+//! Where the model-based learner's prediction error comes from: the strike physics split at the
+//! control puck's launch.
+//!
+//! Runs time-indexed HiREPS (the hockey preset) in process and records every strike: the state
+//! s_k, omega_k, the control puck's launch (its direction from home and its speed, measured on
+//! the simulator's 30 Hz path) and s_{k+1}. Then it fits the learner's own Gaussian process
+//! (`learner::gp`, ARD kernel, marginal-likelihood hyperparameters) to the strikes of episodes
+//! 300-599 (the three strikes pooled, as the model-based learner pools them) and predicts the
+//! state change of episodes 600-659 from four inputs:
+//!
+//! - (s, omega): what `learner::ModelBased` uses;
+//! - (s, launch, impact offset): the observed launch and the target's offset from its line (the
+//!   physics-structured model's best case: the launch known);
+//! - launch from omega: how well omega predicts the launch direction;
+//! - (s, predicted launch, offset): the chain a physics-structured model would need for
+//!   imagined omegas.
+//!
+//! Run: `cargo run --release --example model_inputs [SEEDS]` (default 5 seeds: 0-4).
+
+use anyhow::{Context, Result, ensure};
+use episode_manager::Task;
+use hockey::hockey::HockeyTask;
+use learner::gp::{GaussianProcess, Hyperparameters};
+use learner::{Algorithm, Learner};
+use nalgebra::{DMatrix, DVector};
+
+/// Training episodes of the model, then the held-out ones (as in the README's offline check).
+const TRAIN: std::ops::Range<u64> = 300..600;
+const TEST: std::ops::Range<u64> = 600..660;
+/// The control puck counts as launched once it is this far from home, m.
+const LAUNCHED_M: f64 = 0.08;
+/// The simulator's path sample rate (`strike.path_sample_rate_hz` in params/simulator.yaml).
+const PATH_RATE_HZ: f64 = 30.0;
+/// The GP's hyperparameters are learnt on this many of the newest training strikes.
+const HYPERPARAMETER_POINTS: usize = 300;
+const HYPERPARAMETER_ITERATIONS: usize = 40;
+/// Both pucks' radii: the control puck touches the target when the target's centre lies within
+/// this of the launch line, m.
+const CONTACT_M: f64 = 2.0 * 0.038;
+
+/// One strike as recorded.
+struct Strike {
+    episode: u64,
+    state: [f64; 2],
+    omega: Vec<f64>,
+    next_state: [f64; 2],
+    /// Direction of the launch from home, rad; `None` when the control puck never left home.
+    launch_angle: Option<f64>,
+    /// Speed between the first two samples after launch, m/s.
+    launch_speed: f64,
+}
+
+fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
+    let mut task = HockeyTask::embedded()?;
+    let home = task.world().config().scene.control_home_xy_m;
+    let config = learner::node::hockey_preset()?;
+    let initial = task.initial_policy(0.05, 0.25);
+    let mut learner = Learner::new(
+        Algorithm::TimeIndexed,
+        &config,
+        &task.model_config(),
+        task.shape(),
+        &initial,
+        seed,
+    )?;
+    let mut strikes = Vec::new();
+    let bar = indicatif::ProgressBar::hidden();
+    hockey::training::learn(&mut task, &mut learner, 50, seed, TEST.end, &bar, |t, r| {
+        for (k, outcome) in t.strikes().iter().enumerate() {
+            let path = &outcome.paths.control;
+            let from_home = |p: &[f64; 2]| [p[0] - home[0], p[1] - home[1]];
+            let launched = path
+                .iter()
+                .position(|p| norm(from_home(p)) > LAUNCHED_M)
+                .filter(|&i| i + 1 < path.len());
+            let (launch_angle, launch_speed) = match launched {
+                Some(i) => {
+                    let d = from_home(&path[i]);
+                    let step = [path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]];
+                    (Some(d[1].atan2(d[0])), norm(step) * PATH_RATE_HZ)
+                }
+                None => (None, 0.0),
+            };
+            let (s, s1) = (&r.sample.states[k], &r.sample.states[k + 1]);
+            strikes.push(Strike {
+                episode: r.episode,
+                state: [s[0], s[1]],
+                omega: r.sample.omegas[k].clone(),
+                next_state: [s1[0], s1[1]],
+                launch_angle,
+                launch_speed,
+            });
+        }
+    })?;
+    Ok((strikes, home))
+}
+
+fn norm(v: [f64; 2]) -> f64 {
+    v[0].hypot(v[1])
+}
+
+/// The target's signed distance from the control puck's launch line, m.
+fn impact_offset(state: [f64; 2], home: [f64; 2], angle: f64) -> f64 {
+    let (dx, dy) = (state[0] - home[0], state[1] - home[1]);
+    -angle.sin() * dx + angle.cos() * dy
+}
+
+/// Fits a GP to (inputs, targets) of `train` (dimensions x points) and predicts at `test`.
+fn fit_and_predict(
+    train: &DMatrix<f64>,
+    targets: &DMatrix<f64>,
+    test: &DMatrix<f64>,
+) -> Result<DMatrix<f64>> {
+    let n = train.ncols();
+    let tuning = HYPERPARAMETER_POINTS.min(n);
+    let hyper = GaussianProcess::optimise(
+        &train.columns(n - tuning, tuning).into_owned(),
+        &targets.columns(n - tuning, tuning).into_owned(),
+        &Hyperparameters::initial(train.nrows()),
+        HYPERPARAMETER_ITERATIONS,
+    )?;
+    Ok(GaussianProcess::fit(train, targets, &hyper)?
+        .predict(test)?
+        .mean)
+}
+
+/// Columns of `rows(strike)` for every strike.
+fn matrix(strikes: &[&Strike], rows: impl Fn(&Strike) -> Vec<f64>) -> DMatrix<f64> {
+    let columns: Vec<Vec<f64>> = strikes.iter().map(|s| rows(s)).collect();
+    DMatrix::from_fn(columns[0].len(), columns.len(), |r, c| columns[c][r])
+}
+
+/// Root mean square of the columns' Euclidean norms of `predicted - truth`.
+fn rmse(predicted: &DMatrix<f64>, truth: &DMatrix<f64>) -> f64 {
+    let error = predicted - truth;
+    (error.column_iter().map(|c| c.norm_squared()).sum::<f64>() / error.ncols() as f64).sqrt()
+}
+
+/// The held-out errors of one seed, in the order of [`COLUMNS`].
+fn errors(seed: u64) -> Result<[f64; 6]> {
+    let (strikes, home) = record_strikes(seed)?;
+    // Strikes whose control puck never left home have no launch: left out of every input set
+    // alike, so that the rows compare the same strikes.
+    let launched = |range: &std::ops::Range<u64>| -> Vec<&Strike> {
+        strikes
+            .iter()
+            .filter(|s| range.contains(&s.episode) && s.launch_angle.is_some())
+            .collect()
+    };
+    let (train, test) = (launched(&TRAIN), launched(&TEST));
+    ensure!(
+        train.len() > 100 && test.len() > 20,
+        "seed {seed}: too few launched strikes"
+    );
+    let change = |s: &Strike| vec![s.next_state[0] - s.state[0], s.next_state[1] - s.state[1]];
+    let angle = |s: &Strike| s.launch_angle.expect("launched strikes only");
+    let (change_train, change_test) = (matrix(&train, change), matrix(&test, change));
+    let mean_change = change_train.column_mean();
+    let predict_mean = DMatrix::from_fn(2, test.len(), |r, _| mean_change[r]);
+
+    let with_omega = |s: &Strike| [s.state.to_vec(), s.omega.clone()].concat();
+    let from_omega = fit_and_predict(
+        &matrix(&train, with_omega),
+        &change_train,
+        &matrix(&test, with_omega),
+    )?;
+
+    let physical = |s: &Strike, angle: f64, speed: f64| {
+        vec![
+            s.state[0],
+            s.state[1],
+            angle,
+            speed,
+            impact_offset(s.state, home, angle),
+        ]
+    };
+    let inputs_train = matrix(&train, |s| physical(s, angle(s), s.launch_speed));
+    let from_launch = fit_and_predict(
+        &inputs_train,
+        &change_train,
+        &matrix(&test, |s| physical(s, angle(s), s.launch_speed)),
+    )?;
+
+    let launch = |s: &Strike| vec![angle(s), s.launch_speed];
+    let omegas = |s: &Strike| s.omega.clone();
+    let predicted_launch = fit_and_predict(
+        &matrix(&train, omegas),
+        &matrix(&train, launch),
+        &matrix(&test, omegas),
+    )?;
+    let launch_test = matrix(&test, launch);
+    let angle_rmse = rmse(
+        &predicted_launch.rows(0, 1).into_owned(),
+        &launch_test.rows(0, 1).into_owned(),
+    );
+    let mean_distance = test
+        .iter()
+        .map(|s| norm([s.state[0] - home[0], s.state[1] - home[1]]))
+        .sum::<f64>()
+        / test.len() as f64;
+    let chained_inputs: Vec<DVector<f64>> = test
+        .iter()
+        .zip(predicted_launch.column_iter())
+        .map(|(s, launch)| DVector::from_vec(physical(s, launch[0], launch[1])))
+        .collect();
+    let chained = fit_and_predict(
+        &inputs_train,
+        &change_train,
+        &DMatrix::from_columns(&chained_inputs),
+    )?;
+    Ok([
+        rmse(&predict_mean, &change_test),
+        rmse(&from_omega, &change_test),
+        rmse(&from_launch, &change_test),
+        angle_rmse,
+        angle_rmse * mean_distance,
+        rmse(&chained, &change_test),
+    ])
+}
+
+const COLUMNS: [&str; 6] = [
+    "state change, predicting the mean (m)",
+    "state change from (s, omega) (m)",
+    "state change from (s, observed launch, offset) (m)",
+    "launch direction from omega (rad)",
+    "  the same as an offset at the target (m)",
+    "state change from (s, launch predicted from omega, offset) (m)",
+];
+
+fn main() -> Result<()> {
+    let seeds: u64 = match std::env::args().nth(1) {
+        Some(text) => text
+            .parse()
+            .with_context(|| format!("SEEDS must be a count of seeds, not {text:?}"))?,
+        None => 5,
+    };
+    let per_seed: Vec<[f64; 6]> = (0..seeds).map(errors).collect::<Result<_>>()?;
+    println!(
+        "held-out error of episodes {}-{} (GP fitted to episodes {}-{}), seeds 0-{}:",
+        TEST.start,
+        TEST.end - 1,
+        TRAIN.start,
+        TRAIN.end - 1,
+        seeds - 1
+    );
+    for (c, name) in COLUMNS.iter().enumerate() {
+        let values: Vec<String> = per_seed.iter().map(|e| format!("{:.3}", e[c])).collect();
+        let mean = per_seed.iter().map(|e| e[c]).sum::<f64>() / seeds as f64;
+        println!("  {name:64} mean {mean:.3}   per seed {}", values.join(" "));
+    }
+    println!("  (the control puck touches the target within {CONTACT_M:.3} m of its line)");
+    Ok(())
+}
