@@ -13,7 +13,10 @@
 //!   physics-structured model's best case: the launch known);
 //! - launch from omega: how well omega predicts the launch direction;
 //! - (s, predicted launch, offset): the chain a physics-structured model would need for
-//!   imagined omegas.
+//!   imagined omegas;
+//!
+//! and probes how rough omega -> launch is: the launch direction's change when omega moves by a
+//! tenth of the initial exploration, in the simulator and by a linear fit to the same data.
 //!
 //! Run: `cargo run --release --example model_inputs [SEEDS]` (default 5 seeds: 0-4).
 
@@ -23,6 +26,9 @@ use hockey::hockey::HockeyTask;
 use learner::gp::{GaussianProcess, Hyperparameters};
 use learner::{Algorithm, Learner};
 use nalgebra::{DMatrix, DVector};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 
 /// Training episodes of the model, then the held-out ones (as in the README's offline check).
 const TRAIN: std::ops::Range<u64> = 300..600;
@@ -37,6 +43,10 @@ const HYPERPARAMETER_ITERATIONS: usize = 40;
 /// Both pucks' radii: the control puck touches the target when the target's centre lies within
 /// this of the launch line, m.
 const CONTACT_M: f64 = 2.0 * 0.038;
+/// The sensitivity probe: omega moved by this fraction of the initial exploration, on this many
+/// held-out strikes.
+const PROBE_STEP: f64 = 0.1;
+const PROBE_STRIKES: usize = 40;
 
 /// One strike as recorded.
 struct Strike {
@@ -67,20 +77,8 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
     let bar = indicatif::ProgressBar::hidden();
     hockey::training::learn(&mut task, &mut learner, 50, seed, TEST.end, &bar, |t, r| {
         for (k, outcome) in t.strikes().iter().enumerate() {
-            let path = &outcome.paths.control;
-            let from_home = |p: &[f64; 2]| [p[0] - home[0], p[1] - home[1]];
-            let launched = path
-                .iter()
-                .position(|p| norm(from_home(p)) > LAUNCHED_M)
-                .filter(|&i| i + 1 < path.len());
-            let (launch_angle, launch_speed) = match launched {
-                Some(i) => {
-                    let d = from_home(&path[i]);
-                    let step = [path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]];
-                    (Some(d[1].atan2(d[0])), norm(step) * PATH_RATE_HZ)
-                }
-                None => (None, 0.0),
-            };
+            let (launch_angle, launch_speed) = launch(&outcome.paths.control, home)
+                .map_or((None, 0.0), |(angle, speed)| (Some(angle), speed));
             let (s, s1) = (&r.sample.states[k], &r.sample.states[k + 1]);
             strikes.push(Strike {
                 episode: r.episode,
@@ -93,6 +91,73 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
         }
     })?;
     Ok((strikes, home))
+}
+
+/// The control puck's launch on its 30 Hz `path`: the direction from `home` of the first sample
+/// beyond [`LAUNCHED_M`] (rad) and the speed to the next sample (m/s); `None` if it never left.
+fn launch(path: &[[f64; 2]], home: [f64; 2]) -> Option<(f64, f64)> {
+    let from_home = |p: &[f64; 2]| [p[0] - home[0], p[1] - home[1]];
+    let i = path
+        .iter()
+        .position(|p| norm(from_home(p)) > LAUNCHED_M)
+        .filter(|&i| i + 1 < path.len())?;
+    let d = from_home(&path[i]);
+    let step = [path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]];
+    Some((d[1].atan2(d[0]), norm(step) * PATH_RATE_HZ))
+}
+
+/// How much the launch direction changes when omega moves by [`PROBE_STEP`] of the initial
+/// exploration in a random direction, as (the simulator's, a linear map's with `gradient`):
+/// RMS over the first [`PROBE_STRIKES`] of `strikes`, rad. The ratio is the roughness of
+/// omega -> launch.
+fn launch_sensitivity(
+    strikes: &[&Strike],
+    gradient: &DVector<f64>,
+    seed: u64,
+) -> Result<(f64, f64)> {
+    let mut task = HockeyTask::embedded()?;
+    let home = task.world().config().scene.control_home_xy_m;
+    let std = task.initial_policy(0.05, 0.25).std;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut measured, mut linear) = (Vec::new(), Vec::new());
+    for strike in strikes.iter().take(PROBE_STRIKES) {
+        let mut angle_at = |omega: &[f64]| -> Result<Option<f64>> {
+            task.start_episode(strike.state);
+            Ok(launch(&task.strike(omega)?.paths.control, home).map(|(angle, _)| angle))
+        };
+        let step: Vec<f64> = std
+            .iter()
+            .map(|sd| PROBE_STEP * sd * rng.sample::<f64, _>(StandardNormal))
+            .collect();
+        let moved: Vec<f64> = strike.omega.iter().zip(&step).map(|(w, d)| w + d).collect();
+        if let (Some(a), Some(b)) = (angle_at(&strike.omega)?, angle_at(&moved)?) {
+            measured.push(b - a);
+            linear.push(gradient.iter().zip(&step).map(|(g, d)| g * d).sum::<f64>());
+        }
+    }
+    ensure!(
+        !measured.is_empty(),
+        "no probed strike launched the control puck"
+    );
+    let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+    Ok((rms(&measured), rms(&linear)))
+}
+
+/// The gradient of the least-squares linear fit of the launch direction to omega over `strikes`.
+fn linear_launch_gradient(strikes: &[&Strike]) -> Result<DVector<f64>> {
+    let d = strikes[0].omega.len();
+    let x = DMatrix::from_fn(strikes.len(), d + 1, |r, c| {
+        if c == d { 1.0 } else { strikes[r].omega[c] }
+    });
+    let y = DVector::from_iterator(
+        strikes.len(),
+        strikes.iter().map(|s| s.launch_angle.unwrap_or(0.0)),
+    );
+    let fit = x
+        .svd(true, true)
+        .solve(&y, 1e-12)
+        .map_err(|e| anyhow::anyhow!("linear fit of the launch direction: {e}"))?;
+    Ok(fit.rows(0, d).into_owned())
 }
 
 fn norm(v: [f64; 2]) -> f64 {
@@ -137,7 +202,7 @@ fn rmse(predicted: &DMatrix<f64>, truth: &DMatrix<f64>) -> f64 {
 }
 
 /// The held-out errors of one seed, in the order of [`COLUMNS`].
-fn errors(seed: u64) -> Result<[f64; 6]> {
+fn errors(seed: u64) -> Result<[f64; 9]> {
     let (strikes, home) = record_strikes(seed)?;
     // Strikes whose control puck never left home have no launch: left out of every input set
     // alike, so that the rows compare the same strikes.
@@ -208,6 +273,8 @@ fn errors(seed: u64) -> Result<[f64; 6]> {
         &change_train,
         &DMatrix::from_columns(&chained_inputs),
     )?;
+    let (measured_change, linear_change) =
+        launch_sensitivity(&test, &linear_launch_gradient(&train)?, seed)?;
     Ok([
         rmse(&predict_mean, &change_test),
         rmse(&from_omega, &change_test),
@@ -215,16 +282,22 @@ fn errors(seed: u64) -> Result<[f64; 6]> {
         angle_rmse,
         angle_rmse * mean_distance,
         rmse(&chained, &change_test),
+        linear_change,
+        measured_change,
+        measured_change / linear_change,
     ])
 }
 
-const COLUMNS: [&str; 6] = [
+const COLUMNS: [&str; 9] = [
     "state change, predicting the mean (m)",
     "state change from (s, omega) (m)",
     "state change from (s, observed launch, offset) (m)",
     "launch direction from omega (rad)",
     "  the same as an offset at the target (m)",
     "state change from (s, launch predicted from omega, offset) (m)",
+    "launch direction's change, omega moved by 0.1 exploration: linear fit (rad)",
+    "  the same in the simulator (rad)",
+    "  ratio (1 = as smooth as the linear fit)",
 ];
 
 fn main() -> Result<()> {
@@ -234,7 +307,7 @@ fn main() -> Result<()> {
             .with_context(|| format!("SEEDS must be a count of seeds, not {text:?}"))?,
         None => 5,
     };
-    let per_seed: Vec<[f64; 6]> = (0..seeds).map(errors).collect::<Result<_>>()?;
+    let per_seed: Vec<[f64; 9]> = (0..seeds).map(errors).collect::<Result<_>>()?;
     println!(
         "held-out error of episodes {}-{} (GP fitted to episodes {}-{}), seeds 0-{}:",
         TEST.start,
@@ -246,7 +319,7 @@ fn main() -> Result<()> {
     for (c, name) in COLUMNS.iter().enumerate() {
         let values: Vec<String> = per_seed.iter().map(|e| format!("{:.3}", e[c])).collect();
         let mean = per_seed.iter().map(|e| e[c]).sum::<f64>() / seeds as f64;
-        println!("  {name:64} mean {mean:.3}   per seed {}", values.join(" "));
+        println!("  {name:76} mean {mean:.3}   per seed {}", values.join(" "));
     }
     println!("  (the control puck touches the target within {CONTACT_M:.3} m of its line)");
     Ok(())
