@@ -324,3 +324,42 @@ fn main() -> Result<()> {
     println!("  (the control puck touches the target within {CONTACT_M:.3} m of its line)");
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HOME: [f64; 2] = [0.6, 0.0];
+
+    /// A puck resting at home for `rest` samples, then sliding at `speed` m/s along `angle`.
+    fn sliding_path(rest: usize, angle: f64, speed: f64) -> Vec<[f64; 2]> {
+        (0..rest + 10)
+            .map(|i| {
+                let d = speed * i.saturating_sub(rest) as f64 / PATH_RATE_HZ;
+                [HOME[0] + d * angle.cos(), HOME[1] + d * angle.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn launch_reads_direction_and_speed_off_the_path() {
+        let (angle, speed) = launch(&sliding_path(4, 0.3, 2.0), HOME).expect("launched");
+        assert!((angle - 0.3).abs() < 1e-12, "angle {angle}");
+        assert!((speed - 2.0).abs() < 1e-9, "speed {speed}");
+    }
+
+    #[test]
+    fn a_puck_that_stays_home_has_no_launch() {
+        assert_eq!(launch(&sliding_path(4, 0.3, 0.0), HOME), None);
+        assert_eq!(launch(&[], HOME), None);
+    }
+
+    #[test]
+    fn impact_offset_is_the_signed_distance_from_the_launch_line() {
+        assert!(impact_offset([1.6, 0.0], HOME, 0.0).abs() < 1e-12);
+        assert!((impact_offset([1.6, 0.05], HOME, 0.0) - 0.05).abs() < 1e-12);
+        // Launched 45 degrees to the left: a target straight ahead lies to its right.
+        let right = impact_offset([1.6, 0.0], HOME, std::f64::consts::FRAC_PI_4);
+        assert!((right + 1.0 / 2f64.sqrt()).abs() < 1e-12, "offset {right}");
+    }
+}
