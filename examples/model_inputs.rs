@@ -11,7 +11,8 @@
 //! - (s, omega): what `learner::ModelBased` uses;
 //! - (s, launch, impact offset): the observed launch and the target's offset from its line (the
 //!   physics-structured model's best case: the launch known);
-//! - launch from omega: how well omega predicts the launch direction;
+//! - launch from omega: how well omega predicts the launch direction, and how well the blade's
+//!   motion where it passes the puck (forward kinematics of the planned strike) predicts it;
 //! - (s, predicted launch, offset): the chain a physics-structured model would need for
 //!   imagined omegas;
 //!
@@ -25,10 +26,11 @@ use episode_manager::Task;
 use hockey::hockey::HockeyTask;
 use learner::gp::{GaussianProcess, Hyperparameters};
 use learner::{Algorithm, Learner};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Point3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use robot_model::{JointTrajectory, RobotModel};
 
 /// Training episodes of the model, then the held-out ones (as in the README's offline check).
 const TRAIN: std::ops::Range<u64> = 300..600;
@@ -47,6 +49,10 @@ const CONTACT_M: f64 = 2.0 * 0.038;
 /// held-out strikes.
 const PROBE_STEP: f64 = 0.1;
 const PROBE_STRIKES: usize = 40;
+/// The blade's centre in the stick link's frame (urdf/lwr4plus_hockey.urdf: the 0.02 x 0.16 x
+/// 0.05 m box), and the time step its motion is followed on, s.
+const BLADE_CENTRE: Point3<f64> = Point3::new(0.0, 0.0, 0.375);
+const BLADE_STEP_S: f64 = 0.001;
 
 /// One strike as recorded.
 struct Strike {
@@ -58,6 +64,8 @@ struct Strike {
     launch_angle: Option<f64>,
     /// Speed between the first two samples after launch, m/s.
     launch_speed: f64,
+    /// The blade's motion where it passes the puck, from omega by kinematics ([`blade_at_puck`]).
+    blade: [f64; 5],
 }
 
 fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
@@ -74,9 +82,20 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
         seed,
     )?;
     let mut strikes = Vec::new();
+    // The joint trajectory of each omega as the executor plans it.
+    let mut planner = HockeyTask::embedded()?;
+    let robot = task.world().robot().clone();
+    let mut failure = None;
     let bar = indicatif::ProgressBar::hidden();
     hockey::training::learn(&mut task, &mut learner, 50, seed, TEST.end, &bar, |t, r| {
         for (k, outcome) in t.strikes().iter().enumerate() {
+            let blade = match planner.strike_trajectory(&r.sample.omegas[k]) {
+                Ok((trajectory, _)) => blade_at_puck(&robot, &trajectory, home),
+                Err(e) => {
+                    failure.get_or_insert(e);
+                    continue;
+                }
+            };
             let (launch_angle, launch_speed) = launch(&outcome.paths.control, home)
                 .map_or((None, 0.0), |(angle, speed)| (Some(angle), speed));
             let (s, s1) = (&r.sample.states[k], &r.sample.states[k + 1]);
@@ -87,9 +106,13 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
                 next_state: [s1[0], s1[1]],
                 launch_angle,
                 launch_speed,
+                blade,
             });
         }
     })?;
+    if let Some(e) = failure {
+        return Err(e.context("planning a recorded strike again"));
+    }
     Ok((strikes, home))
 }
 
@@ -160,6 +183,36 @@ fn linear_launch_gradient(strikes: &[&Strike]) -> Result<DVector<f64>> {
     Ok(fit.rows(0, d).into_owned())
 }
 
+/// Where the blade passes the puck's home, from the planned joint motion by forward kinematics:
+/// at its closest (horizontal) approach, the puck's offset along the blade's width (m), the
+/// direction its faces look (rad), its horizontal velocity (m/s) and its height (m). What a
+/// task-space strike would set directly.
+fn blade_at_puck(robot: &RobotModel, trajectory: &JointTrajectory, home: [f64; 2]) -> [f64; 5] {
+    let centre_at = |t: f64| robot.stick_pose(&trajectory.position_at(t)) * BLADE_CENTRE;
+    let steps = (trajectory.duration() / BLADE_STEP_S).ceil() as usize;
+    let distance = |t: f64| {
+        let c = centre_at(t);
+        (c.x - home[0]).hypot(c.y - home[1])
+    };
+    let closest = (0..=steps)
+        .map(|i| i as f64 * BLADE_STEP_S)
+        .min_by(|a, b| distance(*a).total_cmp(&distance(*b)))
+        .unwrap_or(0.0);
+    let pose = robot.stick_pose(&trajectory.position_at(closest));
+    let centre = pose * BLADE_CENTRE;
+    let (face, width) = (pose.rotation * Vector3::x(), pose.rotation * Vector3::y());
+    let along_width = (home[0] - centre.x) * width.x + (home[1] - centre.y) * width.y;
+    let velocity = (centre_at(closest + BLADE_STEP_S) - centre_at(closest - BLADE_STEP_S))
+        / (2.0 * BLADE_STEP_S);
+    [
+        along_width / width.xy().norm().max(1e-9),
+        face.y.atan2(face.x),
+        velocity.x,
+        velocity.y,
+        centre.z,
+    ]
+}
+
 fn norm(v: [f64; 2]) -> f64 {
     v[0].hypot(v[1])
 }
@@ -202,7 +255,7 @@ fn rmse(predicted: &DMatrix<f64>, truth: &DMatrix<f64>) -> f64 {
 }
 
 /// The held-out errors of one seed, in the order of [`COLUMNS`].
-fn errors(seed: u64) -> Result<[f64; 9]> {
+fn errors(seed: u64) -> Result<[f64; 10]> {
     let (strikes, home) = record_strikes(seed)?;
     // Strikes whose control puck never left home have no launch: left out of every input set
     // alike, so that the rows compare the same strikes.
@@ -254,6 +307,13 @@ fn errors(seed: u64) -> Result<[f64; 9]> {
         &matrix(&test, omegas),
     )?;
     let launch_test = matrix(&test, launch);
+    let blade = |s: &Strike| s.blade.to_vec();
+    let angle_from_blade = fit_and_predict(
+        &matrix(&train, blade),
+        &matrix(&train, |s| vec![angle(s)]),
+        &matrix(&test, blade),
+    )?;
+    let blade_angle_rmse = rmse(&angle_from_blade, &launch_test.rows(0, 1).into_owned());
     let angle_rmse = rmse(
         &predicted_launch.rows(0, 1).into_owned(),
         &launch_test.rows(0, 1).into_owned(),
@@ -281,6 +341,7 @@ fn errors(seed: u64) -> Result<[f64; 9]> {
         rmse(&from_launch, &change_test),
         angle_rmse,
         angle_rmse * mean_distance,
+        blade_angle_rmse,
         rmse(&chained, &change_test),
         linear_change,
         measured_change,
@@ -288,12 +349,13 @@ fn errors(seed: u64) -> Result<[f64; 9]> {
     ])
 }
 
-const COLUMNS: [&str; 9] = [
+const COLUMNS: [&str; 10] = [
     "state change, predicting the mean (m)",
     "state change from (s, omega) (m)",
     "state change from (s, observed launch, offset) (m)",
     "launch direction from omega (rad)",
     "  the same as an offset at the target (m)",
+    "launch direction from the blade's motion at the puck (rad)",
     "state change from (s, launch predicted from omega, offset) (m)",
     "launch direction's change, omega moved by 0.1 exploration: linear fit (rad)",
     "  the same in the simulator (rad)",
@@ -307,7 +369,7 @@ fn main() -> Result<()> {
             .with_context(|| format!("SEEDS must be a count of seeds, not {text:?}"))?,
         None => 5,
     };
-    let per_seed: Vec<[f64; 9]> = (0..seeds).map(errors).collect::<Result<_>>()?;
+    let per_seed: Vec<[f64; 10]> = (0..seeds).map(errors).collect::<Result<_>>()?;
     println!(
         "held-out error of episodes {}-{} (GP fitted to episodes {}-{}), seeds 0-{}:",
         TEST.start,
