@@ -19,10 +19,13 @@ use futures::StreamExt;
 use hockey_msgs::msg::{EpisodeResult, LearnerStatus};
 use indicatif::ProgressBar;
 use learner::HealthReport;
+use learner::ros::EPISODE_RESULT_TOPIC;
 use ros_common::{ParamValue, RosArgs, RosNode, qos};
 
 /// The environment variable that tells a node its launcher's pid (it ends with the launcher).
 pub const LAUNCHER_PID_ENV: &str = "HOCKEY_LAUNCHER_PID";
+/// How long `--record` waits for its bag to hold every episode result the launcher saw.
+const RECORDER_CATCH_UP: Duration = Duration::from_secs(5);
 
 /// A node of the set: the name `hockey node <name>` runs, and its node name in the graph.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, clap::ValueEnum)]
@@ -353,8 +356,8 @@ async fn run_async(
 ) -> Result<NodeSetRun> {
     let (ros_args, _) = RosArgs::parse(["hockey"])?;
     let mut node = RosNode::builder("hockey_launcher").args(ros_args).build()?;
-    let results = node
-        .create_subscription::<EpisodeResult>("/episode_manager/episode_result", &qos::results())?;
+    let results =
+        node.create_subscription::<EpisodeResult>(EPISODE_RESULT_TOPIC, &qos::results())?;
     let statuses = node.create_subscription::<LearnerStatus>("/learner/status", &qos::results())?;
     let recorder = match record {
         Some(dir) => Some(crate::recording::start(dir)?),
@@ -371,6 +374,20 @@ async fn run_async(
         processes.push(NodeProcess::spawn(name, args, &plan.log_dir)?);
     }
     let outcome = watch(plan, bar, &mut processes, &results, &statuses).await;
+    if let (Some(recorder), Ok(received)) = (&recorder, &outcome) {
+        // The recorder's subscription hears the last result a moment after the launcher's:
+        // wait for it while its publisher still runs (it may need to send it again).
+        let seen = (received.valid.len() + received.invalid.len()) as u64;
+        if !recorder
+            .wait_for(EPISODE_RESULT_TOPIC, seen, RECORDER_CATCH_UP)
+            .await
+        {
+            log::warn!(
+                "the bag holds {} of the run's {seen} episode results",
+                recorder.received(EPISODE_RESULT_TOPIC)
+            );
+        }
+    }
     stop_all(
         processes.iter_mut().map(|p| &mut p.child),
         Duration::from_secs(3),

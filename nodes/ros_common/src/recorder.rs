@@ -25,9 +25,10 @@
 //! # }
 //! ```
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use futures::StreamExt;
 use hockey_msgs::{RosMessage, cdr};
@@ -40,6 +41,8 @@ use crate::bag::{BagError, BagSummary, BagWriter, TopicId};
 
 /// Samples in flight between the topic tasks and the writer task.
 const CHANNEL_CAPACITY: usize = 1024;
+/// How often [`Recorder::wait_for`] looks at the counts.
+const WAIT_POLL: Duration = Duration::from_millis(10);
 
 /// Why recording failed.
 #[derive(Debug, thiserror::Error)]
@@ -84,6 +87,8 @@ pub struct Recorder {
     writer_task: JoinHandle<Result<(), BagError>>,
     bag: Arc<Mutex<BagWriter>>,
     written: Arc<AtomicU64>,
+    /// Samples received per recorded topic (resolved name), written or not yet.
+    received: HashMap<String, Arc<AtomicU64>>,
     node: RosNode,
 }
 
@@ -120,6 +125,7 @@ impl Recorder {
             writer_task,
             bag,
             written,
+            received: HashMap::new(),
             node,
         })
     }
@@ -127,6 +133,31 @@ impl Recorder {
     /// Messages written to the bag so far, for progress reports.
     pub fn message_count(&self) -> u64 {
         self.written.load(Ordering::Relaxed)
+    }
+
+    /// Samples of `topic` (resolved and remapped by the node) received so far; 0 for a topic not
+    /// recorded.
+    pub fn received(&self, topic: &str) -> u64 {
+        self.node
+            .names()
+            .resolve_topic(topic)
+            .ok()
+            .and_then(|resolved| self.received.get(&resolved))
+            .map_or(0, |count| count.load(Ordering::Relaxed))
+    }
+
+    /// Waits until `count` samples of `topic` have been received, or `timeout` has passed;
+    /// returns whether they were. Before [`Recorder::finish`], so that what another subscriber
+    /// has already seen (the last result of a run) is in the bag too.
+    pub async fn wait_for(&self, topic: &str, count: u64, timeout: Duration) -> bool {
+        let deadline = tokio::time::Instant::now() + timeout;
+        while self.received(topic) < count {
+            if tokio::time::Instant::now() >= deadline {
+                return false;
+            }
+            tokio::time::sleep(WAIT_POLL).await;
+        }
+        true
     }
 
     /// Records topic `topic` (resolved and remapped by the node) of type `M`, subscribing with
@@ -149,6 +180,7 @@ impl Recorder {
             .unwrap_or_else(PoisonError::into_inner)
             .add_topic::<M>(&resolved, qos)?;
         let sender = self.sender.clone();
+        let received = Arc::clone(self.received.entry(resolved.clone()).or_default());
         self.topic_tasks.push(TopicTask(tokio::spawn(async move {
             let stream = subscription.async_stream();
             futures::pin_mut!(stream);
@@ -160,6 +192,7 @@ impl Recorder {
                         continue;
                     }
                 };
+                received.fetch_add(1, Ordering::Relaxed);
                 let log_time_ns = now_ns();
                 let publish_time_ns = info
                     .source_timestamp()
