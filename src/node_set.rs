@@ -375,15 +375,16 @@ async fn run_async(
     }
     let outcome = watch(plan, bar, &mut processes, &results, &statuses).await;
     if let (Some(recorder), Ok(received)) = (&recorder, &outcome) {
-        // The recorder's subscription hears the last result a moment after the launcher's:
-        // wait for it while its publisher still runs (it may need to send it again).
+        // The recorder's subscription may hear the last result after the launcher's: wait for
+        // it while its publisher still runs. On an overloaded machine it was seen never to
+        // arrive (11 of 12 after 20 s), so a short bag is said, not left silent.
         let seen = (received.valid.len() + received.invalid.len()) as u64;
         if !recorder
             .wait_for(EPISODE_RESULT_TOPIC, seen, RECORDER_CATCH_UP)
             .await
         {
-            log::warn!(
-                "the bag holds {} of the run's {seen} episode results",
+            eprintln!(
+                "warning: the bag holds {} of the run's {seen} episode results",
                 recorder.received(EPISODE_RESULT_TOPIC)
             );
         }
