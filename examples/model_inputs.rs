@@ -37,8 +37,9 @@ const TRAIN: std::ops::Range<u64> = 300..600;
 const TEST: std::ops::Range<u64> = 600..660;
 /// The control puck counts as launched once it is this far from home, m.
 const LAUNCHED_M: f64 = 0.08;
-/// The simulator's path sample rate (`strike.path_sample_rate_hz` in params/simulator.yaml).
-const PATH_RATE_HZ: f64 = 30.0;
+/// The initial exploration of `hockey train` (its --position-std and --velocity-std defaults).
+const POSITION_STD: f64 = 0.05;
+const VELOCITY_STD: f64 = 0.25;
 /// The GP's hyperparameters are learnt on this many of the newest training strikes.
 const HYPERPARAMETER_POINTS: usize = 300;
 const HYPERPARAMETER_ITERATIONS: usize = 40;
@@ -68,11 +69,20 @@ struct Strike {
     blade: [f64; 5],
 }
 
+/// Where the control puck rests before a strike, and the rate its path is sampled at (Hz).
+fn control_geometry(task: &HockeyTask) -> ([f64; 2], f64) {
+    let config = task.world().config();
+    (
+        config.scene.control_home_xy_m,
+        config.strike.path_sample_rate_hz,
+    )
+}
+
 fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
     let mut task = HockeyTask::embedded()?;
-    let home = task.world().config().scene.control_home_xy_m;
+    let (home, path_rate_hz) = control_geometry(&task);
     let config = learner::node::hockey_preset()?;
-    let initial = task.initial_policy(0.05, 0.25);
+    let initial = task.initial_policy(POSITION_STD, VELOCITY_STD);
     let mut learner = Learner::new(
         Algorithm::TimeIndexed,
         &config,
@@ -96,7 +106,7 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
                     continue;
                 }
             };
-            let (launch_angle, launch_speed) = launch(&outcome.paths.control, home)
+            let (launch_angle, launch_speed) = launch(&outcome.paths.control, home, path_rate_hz)
                 .map_or((None, 0.0), |(angle, speed)| (Some(angle), speed));
             let (s, s1) = (&r.sample.states[k], &r.sample.states[k + 1]);
             strikes.push(Strike {
@@ -116,9 +126,10 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
     Ok((strikes, home))
 }
 
-/// The control puck's launch on its 30 Hz `path`: the direction from `home` of the first sample
-/// beyond [`LAUNCHED_M`] (rad) and the speed to the next sample (m/s); `None` if it never left.
-fn launch(path: &[[f64; 2]], home: [f64; 2]) -> Option<(f64, f64)> {
+/// The control puck's launch on its `path`, sampled at `rate_hz`: the direction from `home` of
+/// the first sample beyond [`LAUNCHED_M`] (rad) and the speed to the next sample (m/s); `None`
+/// if it never left.
+fn launch(path: &[[f64; 2]], home: [f64; 2], rate_hz: f64) -> Option<(f64, f64)> {
     let from_home = |p: &[f64; 2]| [p[0] - home[0], p[1] - home[1]];
     let i = path
         .iter()
@@ -126,7 +137,7 @@ fn launch(path: &[[f64; 2]], home: [f64; 2]) -> Option<(f64, f64)> {
         .filter(|&i| i + 1 < path.len())?;
     let d = from_home(&path[i]);
     let step = [path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]];
-    Some((d[1].atan2(d[0]), norm(step) * PATH_RATE_HZ))
+    Some((d[1].atan2(d[0]), norm(step) * rate_hz))
 }
 
 /// How much the launch direction changes when omega moves by [`PROBE_STEP`] of the initial
@@ -139,14 +150,17 @@ fn launch_sensitivity(
     seed: u64,
 ) -> Result<(f64, f64)> {
     let mut task = HockeyTask::embedded()?;
-    let home = task.world().config().scene.control_home_xy_m;
-    let std = task.initial_policy(0.05, 0.25).std;
+    let (home, path_rate_hz) = control_geometry(&task);
+    let std = task.initial_policy(POSITION_STD, VELOCITY_STD).std;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (mut measured, mut linear) = (Vec::new(), Vec::new());
     for strike in strikes.iter().take(PROBE_STRIKES) {
         let mut angle_at = |omega: &[f64]| -> Result<Option<f64>> {
             task.start_episode(strike.state);
-            Ok(launch(&task.strike(omega)?.paths.control, home).map(|(angle, _)| angle))
+            Ok(
+                launch(&task.strike(omega)?.paths.control, home, path_rate_hz)
+                    .map(|(angle, _)| angle),
+            )
         };
         let step: Vec<f64> = std
             .iter()
@@ -166,16 +180,14 @@ fn launch_sensitivity(
     Ok((rms(&measured), rms(&linear)))
 }
 
-/// The gradient of the least-squares linear fit of the launch direction to omega over `strikes`.
+/// The gradient of the least-squares linear fit of the launch direction to omega over
+/// `strikes` (launched ones only).
 fn linear_launch_gradient(strikes: &[&Strike]) -> Result<DVector<f64>> {
     let d = strikes[0].omega.len();
     let x = DMatrix::from_fn(strikes.len(), d + 1, |r, c| {
         if c == d { 1.0 } else { strikes[r].omega[c] }
     });
-    let y = DVector::from_iterator(
-        strikes.len(),
-        strikes.iter().map(|s| s.launch_angle.unwrap_or(0.0)),
-    );
+    let y = DVector::from_iterator(strikes.len(), strikes.iter().map(|s| launched_angle(s)));
     let fit = x
         .svd(true, true)
         .solve(&y, 1e-12)
@@ -211,6 +223,11 @@ fn blade_at_puck(robot: &RobotModel, trajectory: &JointTrajectory, home: [f64; 2
         velocity.y,
         centre.z,
     ]
+}
+
+/// The launch direction of a strike known to have launched the control puck.
+fn launched_angle(strike: &Strike) -> f64 {
+    strike.launch_angle.expect("launched strikes only")
 }
 
 fn norm(v: [f64; 2]) -> f64 {
@@ -271,7 +288,7 @@ fn errors(seed: u64) -> Result<[f64; 10]> {
         "seed {seed}: too few launched strikes"
     );
     let change = |s: &Strike| vec![s.next_state[0] - s.state[0], s.next_state[1] - s.state[1]];
-    let angle = |s: &Strike| s.launch_angle.expect("launched strikes only");
+    let angle = launched_angle;
     let (change_train, change_test) = (matrix(&train, change), matrix(&test, change));
     let mean_change = change_train.column_mean();
     let predict_mean = DMatrix::from_fn(2, test.len(), |r, _| mean_change[r]);
@@ -307,17 +324,15 @@ fn errors(seed: u64) -> Result<[f64; 10]> {
         &matrix(&test, omegas),
     )?;
     let launch_test = matrix(&test, launch);
+    let angle_test = launch_test.rows(0, 1).into_owned();
     let blade = |s: &Strike| s.blade.to_vec();
     let angle_from_blade = fit_and_predict(
         &matrix(&train, blade),
         &matrix(&train, |s| vec![angle(s)]),
         &matrix(&test, blade),
     )?;
-    let blade_angle_rmse = rmse(&angle_from_blade, &launch_test.rows(0, 1).into_owned());
-    let angle_rmse = rmse(
-        &predicted_launch.rows(0, 1).into_owned(),
-        &launch_test.rows(0, 1).into_owned(),
-    );
+    let blade_angle_rmse = rmse(&angle_from_blade, &angle_test);
+    let angle_rmse = rmse(&predicted_launch.rows(0, 1).into_owned(), &angle_test);
     let mean_distance = test
         .iter()
         .map(|s| norm([s.state[0] - home[0], s.state[1] - home[1]]))
@@ -392,12 +407,13 @@ mod tests {
     use super::*;
 
     const HOME: [f64; 2] = [0.6, 0.0];
+    const RATE_HZ: f64 = 30.0;
 
     /// A puck resting at home for `rest` samples, then sliding at `speed` m/s along `angle`.
     fn sliding_path(rest: usize, angle: f64, speed: f64) -> Vec<[f64; 2]> {
         (0..rest + 10)
             .map(|i| {
-                let d = speed * i.saturating_sub(rest) as f64 / PATH_RATE_HZ;
+                let d = speed * i.saturating_sub(rest) as f64 / RATE_HZ;
                 [HOME[0] + d * angle.cos(), HOME[1] + d * angle.sin()]
             })
             .collect()
@@ -405,15 +421,15 @@ mod tests {
 
     #[test]
     fn launch_reads_direction_and_speed_off_the_path() {
-        let (angle, speed) = launch(&sliding_path(4, 0.3, 2.0), HOME).expect("launched");
+        let (angle, speed) = launch(&sliding_path(4, 0.3, 2.0), HOME, RATE_HZ).expect("launched");
         assert!((angle - 0.3).abs() < 1e-12, "angle {angle}");
         assert!((speed - 2.0).abs() < 1e-9, "speed {speed}");
     }
 
     #[test]
     fn a_puck_that_stays_home_has_no_launch() {
-        assert_eq!(launch(&sliding_path(4, 0.3, 0.0), HOME), None);
-        assert_eq!(launch(&[], HOME), None);
+        assert_eq!(launch(&sliding_path(4, 0.3, 0.0), HOME, RATE_HZ), None);
+        assert_eq!(launch(&[], HOME, RATE_HZ), None);
     }
 
     #[test]
