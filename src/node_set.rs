@@ -375,9 +375,9 @@ async fn run_async(
     }
     let outcome = watch(plan, bar, &mut processes, &results, &statuses).await;
     if let (Some(recorder), Ok(received)) = (&recorder, &outcome) {
-        // The recorder's subscription may hear the last result after the launcher's: wait for
-        // it while its publisher still runs. On an overloaded machine it was seen never to
-        // arrive (11 of 12 after 20 s), so a short bag is said, not left silent.
+        // The recorder's subscription may hear the last result after the launcher's (a lost
+        // datagram is repaired after the writer's next heartbeat): wait for it while its
+        // publisher still runs, and say so when the bag is short, rather than leave it silent.
         let seen = (received.valid.len() + received.invalid.len()) as u64;
         if !recorder
             .wait_for(EPISODE_RESULT_TOPIC, seen, RECORDER_CATCH_UP)

@@ -190,9 +190,10 @@ const RESET_RETRY_MAX: Duration = Duration::from_millis(500);
 struct DdsLink {
     handle: Handle,
     inbox: mpsc::UnboundedReceiver<Inbound>,
-    decisions: Publisher<DecisionRequest>,
-    strikes: Publisher<StrikeResult>,
-    episodes: Publisher<EpisodeResult>,
+    // Shared with `run`, which keeps the writers through its linger after the link is gone.
+    decisions: Arc<Publisher<DecisionRequest>>,
+    strikes: Arc<Publisher<StrikeResult>>,
+    episodes: Arc<Publisher<EpisodeResult>>,
     reset: ServiceClient<ResetPuck>,
     clock: Arc<dyn Clock>,
     /// Until the first reset has been answered, resets wait this long (the simulator may still
@@ -352,13 +353,18 @@ pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow:
     let mut link = DdsLink {
         handle: Handle::current(),
         inbox,
-        decisions: node.create_publisher(DECISION_TOPIC, &qos::commands())?,
-        strikes: node.create_publisher(STRIKE_TOPIC, &qos::results())?,
-        episodes: node.create_publisher(EPISODE_TOPIC, &qos::results())?,
+        decisions: Arc::new(node.create_publisher(DECISION_TOPIC, &qos::commands())?),
+        strikes: Arc::new(node.create_publisher(STRIKE_TOPIC, &qos::results())?),
+        episodes: Arc::new(node.create_publisher(EPISODE_TOPIC, &qos::results())?),
         reset,
         clock: node.clock(),
         startup: Some(startup),
     };
+    let writers = (
+        Arc::clone(&link.decisions),
+        Arc::clone(&link.strikes),
+        Arc::clone(&link.episodes),
+    );
     wait_for_executor(node, startup).await?;
     log::info!(
         "{fqn}: {} episodes of {} strikes, seed {}",
@@ -481,9 +487,12 @@ pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow:
         log.records.len(),
         log.invalid.len()
     );
-    // Let reliable readers fetch the last results before the participant goes away: a lost
-    // datagram is repaired only after the next heartbeat, so stay a while (a launcher that has
-    // everything stops the node sooner).
+    // Let reliable readers fetch the last results before the writers go away: a lost datagram
+    // is repaired only after the next heartbeat, so stay a while (a launcher that has
+    // everything stops the node sooner). The link, and with it its writers, went with the
+    // episode loop; a writer gone answers no repair request (a recorder on a loaded machine
+    // lost the run's last results so), hence `writers`.
     tokio::time::sleep(LINGER).await;
+    drop(writers);
     Ok(())
 }
