@@ -22,7 +22,7 @@ enum Command {
     Train(train::TrainArgs),
     /// Evaluate episodes given as JSON lines on stdin (the simulator as a black box).
     Evaluate(evaluate::EvaluateArgs),
-    /// Learn the paper's via-point task (Sec. IV-B) in process, time-indexed or episodic.
+    /// Learn the paper's via-point task (Sec. IV-B) in process: time-indexed, episodic or model-based.
     ViaPoint(via_point::ViaPointArgs),
     /// On a real robot: serve the episode manager's reset requests by asking an operator to
     /// place the puck (`hockey operator`, then remap /simulator/reset_puck:=/operator/reset_puck).

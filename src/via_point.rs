@@ -19,7 +19,7 @@
 use crate::Algorithm;
 use dmp_executor::{Dmp, DmpConfig};
 use episode_manager::{Task, TaskError, Transition};
-use learner::{InitialPolicy, ProblemShape};
+use learner::{InitialPolicy, ModelConfig, NearestTargetReward, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -112,6 +112,21 @@ impl ViaPointTask {
             mean: vec![0.0; self.basis() + 1],
             std,
             option_spread: 1.0,
+        }
+    }
+
+    /// The model-based learner's settings for this task: one model per step (the two primitives
+    /// run at different times towards different via-points), and the known final reward, the
+    /// last via-point with its velocity term ([`Task::final_reward`]).
+    pub fn model_config(&self) -> ModelConfig {
+        let (_, last) = self.config.via_points.last().cloned().unwrap_or_default();
+        ModelConfig {
+            pool_steps: false,
+            target_reward: Some(NearestTargetReward {
+                targets: last.into_iter().map(|x| vec![x, 0.0]).collect(),
+                weights: vec![self.config.w_via, self.config.w_vel],
+            }),
+            ..ModelConfig::default()
         }
     }
 

@@ -1,5 +1,6 @@
-//! End-to-end tests of `hockey via-point`: the files users script against, and the paper's
-//! qualitative result (time-indexed learns the via-point task better than episodic).
+//! End-to-end tests of `hockey via-point`: the files users script against, the paper's
+//! qualitative result (time-indexed learns the via-point task better than episodic), and the
+//! model-based learner's gain where the dynamics are smooth.
 
 use std::path::Path;
 use std::process::Command;
@@ -103,6 +104,52 @@ fn time_indexed_beats_episodic_on_via_points() {
         finals[0],
         finals[1]
     );
+}
+
+/// Where the dynamics are smooth the learned model pays: the model-based learner reaches a
+/// mean exploring reward of -1 (over 100 episodes) sooner than the model-free one on every seed.
+/// Seeds 0-9 at 1500 episodes (README) reach it after 461-798 episodes against 730-1465.
+#[test]
+fn model_based_reaches_the_via_points_in_fewer_episodes() {
+    let dir = tempdir("via-point-model-based");
+    run(&[
+        "via-point",
+        "--compare",
+        "--seeds",
+        "3",
+        "--episodes",
+        "1000",
+        "--algorithms",
+        "time-indexed,model-based",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let episodes_to = |algorithm: &str, seed: u64, level: f64| {
+        let csv = dir
+            .join(algorithm)
+            .join(format!("seed-{seed}/episodes.csv"));
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let rewards: Vec<f64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        (100..=rewards.len())
+            .find(|&end| rewards[end - 100..end].iter().sum::<f64>() / 100.0 >= level)
+            .unwrap_or(usize::MAX)
+    };
+    for seed in 0..3 {
+        let model_based = episodes_to("model-based", seed, -1.0);
+        let model_free = episodes_to("time-indexed", seed, -1.0);
+        assert!(
+            model_based <= 1000,
+            "seed {seed}: model-based never reached -1"
+        );
+        assert!(
+            model_based < model_free,
+            "seed {seed}: model-based after {model_based} episodes, model-free after {model_free}"
+        );
+    }
 }
 
 #[test]

@@ -47,7 +47,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub learner_config: Option<PathBuf>,
     /// The model-based learner's model (JSON, keys of learner::ModelConfig; missing keys keep
-    /// their defaults, the zones are the world's unless given); unknown keys are an error.
+    /// their defaults, the final reward is the task's unless given); unknown keys are an error.
     #[arg(long)]
     pub model_config: Option<PathBuf>,
 }

@@ -5,9 +5,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{Result, bail};
 use episode_manager::Task;
 use indicatif::ProgressBar;
-use learner::{HirepsConfig, Learner, ModelConfig};
+use learner::{HirepsConfig, Learner};
 
-use super::{RunArgs, load_learner_config, run_or_compare, summary_of, write_run};
+use super::{
+    RunArgs, load_learner_config, load_model_config, run_or_compare, summary_of, write_run,
+};
 use crate::Algorithm;
 use crate::training;
 use crate::via_point::{ViaPointConfig, ViaPointTask};
@@ -40,21 +42,30 @@ pub fn run(args: &ViaPointArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    if args.run.algorithm == Algorithm::ModelBased {
-        bail!(
-            "--algorithm model-based is for hockey (its model predicts puck positions); use time-indexed or episodic"
-        );
-    }
     let config = load_learner_config(args.run.learner_config.as_deref(), via_point_learner())?;
-    let algorithms = [Algorithm::TimeIndexed, Algorithm::Episodic];
+    let default_task = ViaPointTask::new(ViaPointConfig::default(), Algorithm::ModelBased);
+    let model = load_model_config(
+        args.run.model_config.as_deref(),
+        default_task.model_config(),
+    )?;
+    let algorithms = [
+        Algorithm::TimeIndexed,
+        Algorithm::Episodic,
+        Algorithm::ModelBased,
+    ];
     let run = |algorithm: Algorithm, seed: u64, dir: &Path, bar: &ProgressBar, evaluate: bool| {
         let mut task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
         let initial = task.initial_policy();
-        // The via-point task itself is episodic or not (see ViaPointTask::new).
+        // The via-point task itself is episodic or not (see ViaPointTask::new): the episodic
+        // baseline is a time-indexed learner of one step.
+        let learner_algorithm = match algorithm {
+            Algorithm::ModelBased => Algorithm::ModelBased,
+            Algorithm::TimeIndexed | Algorithm::Episodic => Algorithm::TimeIndexed,
+        };
         let mut learner = Learner::new(
-            Algorithm::TimeIndexed,
+            learner_algorithm,
             &config,
-            &ModelConfig::default(),
+            &model,
             task.shape(),
             &initial,
             seed,

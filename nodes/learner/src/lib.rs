@@ -56,5 +56,5 @@ pub use config::{HirepsConfig, KappaMode};
 pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
 pub use hireps::{Decision, HealthReport, Hireps, InitialPolicy};
-pub use model_based::{ModelBased, ModelConfig, ModelHealth, ZoneReward};
+pub use model_based::{ModelBased, ModelConfig, ModelHealth, NearestTargetReward, ZoneReward};
 pub use sample::{EpisodeSample, ProblemShape};

@@ -7,7 +7,8 @@
 //! episodes. At every update the learner imagines `virtual_episodes` episodes: s_1 drawn from the
 //! observed initial states, (o_k, omega_k) from the current policies, s_{k+1} and R_k sampled
 //! from the models' predictive distributions (so model uncertainty shows as outcome spread), the
-//! final reward from the known [`ZoneReward`]. The unchanged time-indexed update then runs on
+//! final reward from the task's known one ([`ZoneReward`] for robot hockey,
+//! [`NearestTargetReward`] for the via-point task). The unchanged time-indexed update then runs on
 //! the real episodes of its reuse window (the anchor) plus the virtual ones.
 //!
 //! Guards against the policy exploiting model errors: a virtual episode is dropped when at any
@@ -84,6 +85,64 @@ impl ZoneReward {
     }
 }
 
+/// A known final reward: minus the weighted squared distance of the final state to the nearest
+/// of `targets`, `-min_t sum_i weights[i] (s_i - t_i)^2`. The via-point task's last via-point
+/// (two candidates) reached with zero velocity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NearestTargetReward {
+    /// Candidate final states, each of the state's first `weights.len()` coordinates.
+    pub targets: Vec<Vec<f64>>,
+    /// Weight of each coordinate's squared distance.
+    pub weights: Vec<f64>,
+}
+
+impl NearestTargetReward {
+    /// The reward of a final state.
+    pub fn reward(&self, state: &[f64]) -> f64 {
+        let cost = |target: &Vec<f64>| {
+            target
+                .iter()
+                .zip(&self.weights)
+                .zip(state)
+                .map(|((t, w), s)| w * (s - t) * (s - t))
+                .sum::<f64>()
+        };
+        -self.targets.iter().map(cost).fold(f64::INFINITY, f64::min)
+    }
+
+    fn validate(&self, state_dim: usize) -> Result<()> {
+        let bad = |value: String, expected| LearnerError::InvalidConfig {
+            field: "model.target_reward",
+            value,
+            expected,
+        };
+        let dim = self.weights.len();
+        if dim == 0 || dim > state_dim {
+            return Err(bad(
+                format!("weights {:?}", self.weights),
+                "1 to state_dim weights",
+            ));
+        }
+        if self.weights.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return Err(bad(
+                format!("weights {:?}", self.weights),
+                "finite, not negative",
+            ));
+        }
+        if self.targets.is_empty() || self.targets.iter().any(|t| t.len() != dim) {
+            return Err(bad(
+                format!("targets {:?}", self.targets),
+                "at least one target, each with as many coordinates as weights",
+            ));
+        }
+        for target in &self.targets {
+            crate::error::expect_finite("model.target_reward.targets", target)?;
+        }
+        Ok(())
+    }
+}
+
 /// The model-based learner's own settings (the update's are the [`HirepsConfig`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -102,8 +161,10 @@ pub struct ModelConfig {
     pub max_latent_fraction: f64,
     /// One model for all steps (the same physics before every strike) instead of one per step.
     pub pool_steps: bool,
-    /// The known final reward of the task.
+    /// The known final reward of the task (robot hockey's zones) ...
     pub zone_reward: ZoneReward,
+    /// ... or, when set, this one instead (the via-point task's).
+    pub target_reward: Option<NearestTargetReward>,
 }
 
 impl Default for ModelConfig {
@@ -119,6 +180,7 @@ impl Default for ModelConfig {
                 centre: vec![0.0, 0.0],
                 edges: vec![1.4, 1.8, 2.2, 2.6],
             },
+            target_reward: None,
         }
     }
 }
@@ -152,7 +214,18 @@ impl ModelConfig {
                 "in (0, 1]",
             ));
         }
-        self.zone_reward.validate(shape.state_dim)
+        match &self.target_reward {
+            Some(target) => target.validate(shape.state_dim),
+            None => self.zone_reward.validate(shape.state_dim),
+        }
+    }
+
+    /// The known final reward of a final state.
+    pub fn final_reward(&self, state: &[f64]) -> f64 {
+        match &self.target_reward {
+            Some(target) => target.reward(state),
+            None => self.zone_reward.reward(state),
+        }
     }
 }
 
@@ -433,7 +506,7 @@ impl ModelBased {
             }
         }
         for (episode, _) in &mut episodes {
-            episode.final_reward = self.model.zone_reward.reward(&episode.states[shape.steps]);
+            episode.final_reward = self.model.final_reward(&episode.states[shape.steps]);
         }
         Ok(episodes)
     }
@@ -498,6 +571,56 @@ fn heldout_errors(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn target_reward_is_the_nearest_targets_weighted_squared_distance() {
+        let target = NearestTargetReward {
+            targets: vec![vec![-0.3, 0.0], vec![0.3, 0.0]],
+            weights: vec![100.0, 1.0],
+        };
+        assert_eq!(target.reward(&[0.3, 0.0]), 0.0);
+        assert!((target.reward(&[-0.2, 0.5]) - (-100.0 * 0.01 - 0.25)).abs() < 1e-12);
+        let config = ModelConfig {
+            target_reward: Some(target),
+            ..ModelConfig::default()
+        };
+        assert_eq!(
+            config.final_reward(&[0.3, 0.0]),
+            0.0,
+            "instead of the zones"
+        );
+        let shape = ProblemShape {
+            steps: 2,
+            state_dim: 2,
+            omega_dim: 6,
+        };
+        assert!(config.validate(&shape).is_ok());
+        for bad in [
+            NearestTargetReward {
+                targets: vec![vec![0.3]],
+                weights: vec![1.0, 1.0],
+            },
+            NearestTargetReward {
+                targets: vec![],
+                weights: vec![1.0],
+            },
+            NearestTargetReward {
+                targets: vec![vec![0.3]],
+                weights: vec![-1.0],
+            },
+            NearestTargetReward {
+                targets: vec![vec![0.3, 0.0, 0.0]],
+                weights: vec![1.0; 3],
+            },
+        ] {
+            let config = ModelConfig {
+                target_reward: Some(bad),
+                ..ModelConfig::default()
+            };
+            let e = config.validate(&shape).unwrap_err();
+            assert!(e.to_string().contains("model.target_reward"), "{e}");
+        }
+    }
 
     #[test]
     fn zone_reward_counts_bands_and_gives_nothing_outside() {
