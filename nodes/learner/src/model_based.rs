@@ -15,7 +15,8 @@
 //! step the model's latent variance exceeds `max_latent_fraction` of its prior variance (a trust
 //! region on the model's support: far from data the GP reverts to its prior); the KL bound of
 //! the update limits how far one update moves; and the policies' samples, real and virtual,
-//! come from the same current policy, which is where the newest real data lies. The model's
+//! come from the same current policy, which is where the newest real data lies; with fewer
+//! than 10 real episodes no model is fitted and the update is the model-free one. The model's
 //! health is reported per update ([`ModelHealth`]): prediction error on the newest real batch
 //! by the model fitted without it, and the predictive spread there.
 
@@ -143,6 +144,11 @@ impl NearestTargetReward {
     }
 }
 
+/// Fewest real episodes a model is fitted to: with fewer, the update runs without virtual
+/// episodes (a GP on a handful of points would steer the policy by its prior), and the fewest
+/// older episodes a held-out check is made on.
+const MIN_MODEL_EPISODES: usize = 10;
+
 /// The model-based learner's own settings (the update's are the [`HirepsConfig`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -193,7 +199,7 @@ impl ModelConfig {
             value,
             expected,
         };
-        if self.data_episodes < 10 {
+        if self.data_episodes < MIN_MODEL_EPISODES {
             return Err(bad(
                 "model.data_episodes",
                 self.data_episodes.to_string(),
@@ -338,15 +344,24 @@ impl ModelBased {
             return Ok(None);
         };
         let newest = self.learner.config().episodes_per_iteration;
-        let health = match self.imagine(newest) {
-            Ok((virtual_episodes, health)) => {
-                samples.extend(virtual_episodes);
-                health
+        let (steps, data_episodes) = (self.learner.shape().steps, self.data.len());
+        let without_model = |reason: String| ModelHealth {
+            reason: Some(reason),
+            ..ModelHealth::before_fit(steps, data_episodes)
+        };
+        let health = if data_episodes < MIN_MODEL_EPISODES {
+            without_model(format!(
+                "{data_episodes} real episodes, a model needs {MIN_MODEL_EPISODES}: no virtual \
+                 episodes"
+            ))
+        } else {
+            match self.imagine(newest) {
+                Ok((virtual_episodes, health)) => {
+                    samples.extend(virtual_episodes);
+                    health
+                }
+                Err(e) => without_model(e.to_string()),
             }
-            Err(e) => ModelHealth {
-                reason: Some(e.to_string()),
-                ..ModelHealth::before_fit(self.learner.shape().steps, self.data.len())
-            },
         };
         let mut report = self.learner.update(&samples);
         report.model = Some(health);
@@ -393,7 +408,12 @@ impl ModelBased {
             let (inputs, targets) = transitions(&data, steps, shape);
             // Hyperparameters and the held-out check on the episodes before the newest batch,
             // when there are enough of them; the final model sees every episode.
-            let tuning_end = per * if old >= 10 { old } else { data.len() };
+            let tuning_end = per
+                * if old >= MIN_MODEL_EPISODES {
+                    old
+                } else {
+                    data.len()
+                };
             let tuning_start = tuning_end.saturating_sub(self.model.hyperparameter_points);
             let hyper = GaussianProcess::optimise(
                 &inputs
@@ -405,7 +425,7 @@ impl ModelBased {
                 &self.hyperparameters[g],
                 self.model.hyperparameter_iterations,
             )?;
-            if old >= 10 {
+            if old >= MIN_MODEL_EPISODES {
                 let before = GaussianProcess::fit(
                     &inputs.columns(0, per * old).into_owned(),
                     &targets.columns(0, per * old).into_owned(),

@@ -28,8 +28,16 @@ fn next(state: &[f64], omega: &[f64]) -> Vec<f64> {
 }
 
 fn learner(algorithm: Algorithm, seed: u64) -> Learner {
+    learner_updating_every(20, algorithm, seed)
+}
+
+fn learner_updating_every(
+    episodes_per_iteration: usize,
+    algorithm: Algorithm,
+    seed: u64,
+) -> Learner {
     let config = HirepsConfig {
-        episodes_per_iteration: 20,
+        episodes_per_iteration,
         ..learner::node::hockey_preset().expect("params/learner.yaml has the preset")
     };
     let model = ModelConfig {
@@ -183,4 +191,68 @@ fn bad_model_settings_are_refused_by_name() {
             Learner::new(Algorithm::ModelBased, &config, &model, SHAPE, &initial, 0).unwrap_err();
         assert!(e.to_string().contains(key), "{e}");
     }
+}
+
+/// Degenerate data keeps the model out of the update and says why: with too few episodes for
+/// a model the update is the model-free learner's, bit for bit; one episode repeated leaves
+/// every imagined episode outside the model's support and the rewards equal, so the old policy
+/// stays; a NaN is refused by name and changes nothing.
+#[test]
+fn degenerate_data_keeps_the_model_out_and_says_why() {
+    let state = [0.05, -0.02];
+    let mean = |l: &Learner| l.mean_decision(0, &state, &mut None).unwrap().omega;
+    let (mut model_based, mut model_free) = (
+        learner_updating_every(3, Algorithm::ModelBased, 5),
+        learner_updating_every(3, Algorithm::TimeIndexed, 5),
+    );
+    let episodes: Vec<_> = (0..3)
+        .map(|i| episode(&mut model_free, [0.02 * i as f64, 0.0]))
+        .collect();
+    let (mut with_model, mut without) = (None, None);
+    for e in episodes {
+        with_model = model_based.record(e.clone()).unwrap();
+        without = model_free.record(e).unwrap();
+    }
+    let (with_model, without) = (with_model.unwrap(), without.unwrap());
+    let health = with_model.model.as_ref().expect("model health");
+    assert_eq!(health.virtual_episodes, 0);
+    let reason = health.reason.as_deref().unwrap_or_default();
+    assert!(reason.contains("3 real episodes"), "{reason}");
+    assert_eq!(with_model.samples, without.samples);
+    assert!(with_model.applied, "three episodes are enough for HiREPS: {with_model}");
+    assert_eq!(mean(&model_based), mean(&model_free));
+
+    let mut repeated = learner(Algorithm::ModelBased, 6);
+    let before = mean(&repeated);
+    let one = episode(&mut repeated, state);
+    let report = (0..20)
+        .filter_map(|_| repeated.record(one.clone()).unwrap())
+        .next_back()
+        .expect("an update after 20 episodes");
+    let health = report.model.as_ref().expect("model health");
+    assert_eq!(
+        health.virtual_episodes, 0,
+        "a model that saw one point keeps no imagined episode: {health:?}"
+    );
+    assert!(!report.applied, "{report}");
+    assert!(
+        report
+            .reason
+            .as_deref()
+            .unwrap_or_default()
+            .contains("equal"),
+        "{report}"
+    );
+    assert_eq!(mean(&repeated), before);
+
+    let mut bad = one.clone();
+    bad.states[1][0] = f64::NAN;
+    let text = serde_json::to_string(&repeated).unwrap();
+    let e = repeated.record(bad).unwrap_err();
+    assert!(e.to_string().contains("not finite"), "{e}");
+    assert_eq!(
+        serde_json::to_string(&repeated).unwrap(),
+        text,
+        "nothing kept of it"
+    );
 }
