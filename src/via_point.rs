@@ -70,6 +70,23 @@ impl Default for ViaPointConfig {
     }
 }
 
+impl ViaPointConfig {
+    /// The model-based learner's settings for this task: one model per step (the two primitives
+    /// run at different times towards different via-points), and the known final reward, the
+    /// last via-point with its velocity term (`ViaPointTask`'s `Task::final_reward`).
+    pub fn model_config(&self) -> ModelConfig {
+        let (_, last) = self.via_points.last().cloned().unwrap_or_default();
+        ModelConfig {
+            pool_steps: false,
+            target_reward: Some(NearestTargetReward {
+                targets: last.into_iter().map(|x| vec![x, 0.0]).collect(),
+                weights: vec![self.w_via, self.w_vel],
+            }),
+            ..ModelConfig::default()
+        }
+    }
+}
+
 /// The via-point system for one algorithm.
 pub struct ViaPointTask {
     config: ViaPointConfig,
@@ -112,21 +129,6 @@ impl ViaPointTask {
             mean: vec![0.0; self.basis() + 1],
             std,
             option_spread: 1.0,
-        }
-    }
-
-    /// The model-based learner's settings for this task: one model per step (the two primitives
-    /// run at different times towards different via-points), and the known final reward, the
-    /// last via-point with its velocity term ([`Task::final_reward`]).
-    pub fn model_config(&self) -> ModelConfig {
-        let (_, last) = self.config.via_points.last().cloned().unwrap_or_default();
-        ModelConfig {
-            pool_steps: false,
-            target_reward: Some(NearestTargetReward {
-                targets: last.into_iter().map(|x| vec![x, 0.0]).collect(),
-                weights: vec![self.config.w_via, self.config.w_vel],
-            }),
-            ..ModelConfig::default()
         }
     }
 
@@ -211,5 +213,25 @@ impl Task for ViaPointTask {
     fn final_reward(&self, final_state: &[f64]) -> f64 {
         let last = self.config.via_points.len() - 1;
         self.via_reward(last, final_state[0]) - self.config.w_vel * final_state[1] * final_state[1]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The model-based learner imagines final rewards with the task's own formula.
+    #[test]
+    fn the_models_final_reward_is_the_tasks() {
+        let config = ViaPointConfig::default();
+        let model = config.model_config();
+        let task = ViaPointTask::new(config, Algorithm::ModelBased);
+        for state in [[0.3, 0.0], [-0.25, 0.4], [0.02, -1.0], [1.5, 0.2]] {
+            let (imagined, real) = (model.final_reward(&state), task.final_reward(&state));
+            assert!(
+                (imagined - real).abs() < 1e-12,
+                "{state:?}: {imagined} vs {real}"
+            );
+        }
     }
 }

@@ -43,10 +43,9 @@ pub fn run(args: &ViaPointArgs) -> Result<()> {
         bail!("--episodes must be at least 1");
     }
     let config = load_learner_config(args.run.learner_config.as_deref(), via_point_learner())?;
-    let default_task = ViaPointTask::new(ViaPointConfig::default(), Algorithm::ModelBased);
     let model = load_model_config(
         args.run.model_config.as_deref(),
-        default_task.model_config(),
+        ViaPointConfig::default().model_config(),
     )?;
     let algorithms = [
         Algorithm::TimeIndexed,

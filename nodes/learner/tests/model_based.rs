@@ -219,7 +219,10 @@ fn degenerate_data_keeps_the_model_out_and_says_why() {
     let reason = health.reason.as_deref().unwrap_or_default();
     assert!(reason.contains("3 real episodes"), "{reason}");
     assert_eq!(with_model.samples, without.samples);
-    assert!(with_model.applied, "three episodes are enough for HiREPS: {with_model}");
+    assert!(
+        with_model.applied,
+        "three episodes are enough for HiREPS: {with_model}"
+    );
     assert_eq!(mean(&model_based), mean(&model_free));
 
     let mut repeated = learner(Algorithm::ModelBased, 6);
