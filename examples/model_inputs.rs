@@ -202,14 +202,15 @@ fn linear_launch_gradient(strikes: &[&Strike]) -> Result<DVector<f64>> {
 fn blade_at_puck(robot: &RobotModel, trajectory: &JointTrajectory, home: [f64; 2]) -> [f64; 5] {
     let centre_at = |t: f64| robot.stick_pose(&trajectory.position_at(t)) * BLADE_CENTRE;
     let steps = (trajectory.duration() / BLADE_STEP_S).ceil() as usize;
-    let distance = |t: f64| {
-        let c = centre_at(t);
-        (c.x - home[0]).hypot(c.y - home[1])
-    };
+    // One forward kinematics per time step: the distance is computed once, then compared.
     let closest = (0..=steps)
-        .map(|i| i as f64 * BLADE_STEP_S)
-        .min_by(|a, b| distance(*a).total_cmp(&distance(*b)))
-        .unwrap_or(0.0);
+        .map(|i| {
+            let t = i as f64 * BLADE_STEP_S;
+            let c = centre_at(t);
+            (t, (c.x - home[0]).hypot(c.y - home[1]))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map_or(0.0, |(t, _)| t);
     let pose = robot.stick_pose(&trajectory.position_at(closest));
     let centre = pose * BLADE_CENTRE;
     let (face, width) = (pose.rotation * Vector3::x(), pose.rotation * Vector3::y());

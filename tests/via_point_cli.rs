@@ -18,13 +18,17 @@ fn run(args: &[&str]) -> std::process::Output {
     out
 }
 
-fn tail_mean(csv: &Path, episodes: usize) -> f64 {
+/// The reward column of an episodes.csv, in order.
+fn rewards(csv: &Path) -> Vec<f64> {
     let text = std::fs::read_to_string(csv).unwrap();
-    let rewards: Vec<f64> = text
-        .lines()
+    text.lines()
         .skip(1)
         .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-        .collect();
+        .collect()
+}
+
+fn tail_mean(csv: &Path, episodes: usize) -> f64 {
+    let rewards = rewards(csv);
     rewards[rewards.len() - episodes..].iter().sum::<f64>() / episodes as f64
 }
 
@@ -125,15 +129,10 @@ fn model_based_reaches_the_via_points_in_fewer_episodes() {
         dir.to_str().unwrap(),
     ]);
     let episodes_to = |algorithm: &str, seed: u64, level: f64| {
-        let csv = dir
-            .join(algorithm)
-            .join(format!("seed-{seed}/episodes.csv"));
-        let text = std::fs::read_to_string(&csv).unwrap();
-        let rewards: Vec<f64> = text
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-            .collect();
+        let rewards = rewards(
+            &dir.join(algorithm)
+                .join(format!("seed-{seed}/episodes.csv")),
+        );
         (100..=rewards.len())
             .find(|&end| rewards[end - 100..end].iter().sum::<f64>() / 100.0 >= level)
             .unwrap_or(usize::MAX)
