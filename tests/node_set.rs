@@ -114,6 +114,14 @@ fn episodic_over_dds_equals_in_process() {
     same_episodes_over_dds_and_in_process(62, "episodic", "60");
 }
 
+/// The model-based learner over DDS: the learner node fits the same GP and imagines the same
+/// episodes as the in-process run (two updates, the second with a held-out check).
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn model_based_over_dds_equals_in_process() {
+    same_episodes_over_dds_and_in_process(65, "model-based", "120");
+}
+
 /// The interpreter of scripts/python-env.sh (rosbags installed).
 fn python() -> PathBuf {
     let path = std::env::var_os("HOCKEY_PYTHON")

@@ -169,7 +169,10 @@ pub struct ModelConfig {
     pub pool_steps: bool,
     /// The known final reward of the task (robot hockey's zones) ...
     pub zone_reward: ZoneReward,
-    /// ... or, when set, this one instead (the via-point task's).
+    /// ... or, when set, this one instead (the via-point task's). Left out when unset: ROS 2
+    /// parameters have no null, and `hockey train` passes the model to the learner node as
+    /// parameters.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub target_reward: Option<NearestTargetReward>,
 }
 
