@@ -31,15 +31,14 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use robot_model::{JointTrajectory, RobotModel};
+use shared::{POSITION_STD, VELOCITY_STD, launch, norm};
+
+#[path = "shared/mod.rs"]
+mod shared;
 
 /// Training episodes of the model, then the held-out ones (as in the README's offline check).
 const TRAIN: std::ops::Range<u64> = 300..600;
 const TEST: std::ops::Range<u64> = 600..660;
-/// The control puck counts as launched once it is this far from home, m.
-const LAUNCHED_M: f64 = 0.08;
-/// The initial exploration of `hockey train` (its --position-std and --velocity-std defaults).
-const POSITION_STD: f64 = 0.05;
-const VELOCITY_STD: f64 = 0.25;
 /// The GP's hyperparameters are learnt on this many of the newest training strikes.
 const HYPERPARAMETER_POINTS: usize = 300;
 const HYPERPARAMETER_ITERATIONS: usize = 40;
@@ -124,20 +123,6 @@ fn record_strikes(seed: u64) -> Result<(Vec<Strike>, [f64; 2])> {
         return Err(e.context("planning a recorded strike again"));
     }
     Ok((strikes, home))
-}
-
-/// The control puck's launch on its `path`, sampled at `rate_hz`: the direction from `home` of
-/// the first sample beyond [`LAUNCHED_M`] (rad) and the speed to the next sample (m/s); `None`
-/// if it never left.
-fn launch(path: &[[f64; 2]], home: [f64; 2], rate_hz: f64) -> Option<(f64, f64)> {
-    let from_home = |p: &[f64; 2]| [p[0] - home[0], p[1] - home[1]];
-    let i = path
-        .iter()
-        .position(|p| norm(from_home(p)) > LAUNCHED_M)
-        .filter(|&i| i + 1 < path.len())?;
-    let d = from_home(&path[i]);
-    let step = [path[i + 1][0] - path[i][0], path[i + 1][1] - path[i][1]];
-    Some((d[1].atan2(d[0]), norm(step) * rate_hz))
 }
 
 /// How much the launch direction changes when omega moves by [`PROBE_STEP`] of the initial
@@ -229,10 +214,6 @@ fn blade_at_puck(robot: &RobotModel, trajectory: &JointTrajectory, home: [f64; 2
 /// The launch direction of a strike known to have launched the control puck.
 fn launched_angle(strike: &Strike) -> f64 {
     strike.launch_angle.expect("launched strikes only")
-}
-
-fn norm(v: [f64; 2]) -> f64 {
-    v[0].hypot(v[1])
 }
 
 /// The target's signed distance from the control puck's launch line, m.
