@@ -290,10 +290,31 @@ fn topic_types(listing: &str) -> BTreeMap<String, Vec<String>> {
         .collect()
 }
 
+/// `text` without the reports `ros2 topic echo` prints between messages when its reader
+/// misses one (a best-effort stream such as `/clock` on a busy machine): "A message was
+/// lost!!!", then tab-indented counts, the last one followed by the document separator.
+fn without_lost_message_reports(text: &str) -> String {
+    let mut kept = String::with_capacity(text.len());
+    let mut in_report = false;
+    for line in text.lines() {
+        if line == "A message was lost!!!" {
+            in_report = true;
+        } else if in_report && line.starts_with("\ttotal count") {
+            in_report = !line.ends_with("---");
+        } else {
+            in_report = false;
+            kept.push_str(line);
+            kept.push('\n');
+        }
+    }
+    kept
+}
+
 /// The YAML documents of `ros2 topic echo` (separated by `---`); a part that is no YAML is
 /// skipped.
 fn yaml_documents(text: &str) -> Vec<Yaml> {
-    text.split("\n---")
+    without_lost_message_reports(text)
+        .split("\n---")
         .filter(|d| !d.trim().is_empty() && d.trim() != "---")
         .filter_map(Yaml::parse)
         .collect()
@@ -1294,6 +1315,32 @@ mod yaml {
 /// run without ROS 2.
 mod yaml_tests {
     use super::*;
+
+    /// `ros2 topic echo --once /clock` whose reader missed a message first (seen in CI).
+    const ECHO_AFTER_A_LOSS: &str = "A message was lost!!!
+\ttotal count change:1
+\ttotal count: 1---
+clock:
+  sec: 2707
+  nanosec: 630833327
+---
+";
+
+    #[test]
+    fn a_lost_message_report_is_not_a_message() {
+        let docs = yaml_documents(ECHO_AFTER_A_LOSS);
+        assert_eq!(docs.len(), 1, "{docs:?}");
+        assert_eq!(
+            docs[0]["clock"]["sec"].as_u64(),
+            Some(2707),
+            "{:?}",
+            docs[0]
+        );
+        assert_eq!(
+            yaml_documents(&ECHO_AFTER_A_LOSS.replace("1---", "1---\n---")).len(),
+            1
+        );
+    }
 
     /// `ros2 topic echo /joint_states` for two messages.
     const ECHO: &str = "\
