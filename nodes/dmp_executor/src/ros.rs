@@ -29,8 +29,11 @@ use crate::node::{
     SAFETY_STOP_TOPIC, STATUS_TOPIC, TRAJECTORY_TOPIC,
 };
 
-/// How long a command may wait for the first `/joint_states` after the executor started.
-const FIRST_STATE_WAIT: Duration = Duration::from_secs(2);
+/// How long a command may wait for the first `/joint_states` after the executor started, and
+/// for the trajectory writer's first match with the arm's (or the simulator's) reader.
+const FIRST_CONTACT_WAIT: Duration = Duration::from_secs(2);
+/// How often a held command checks whether it can be answered.
+const HELD_POLL: Duration = Duration::from_millis(20);
 
 /// The node's name as written in code.
 pub const NODE_NAME: &str = "dmp_executor";
@@ -131,10 +134,16 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
         if let Some(stop) = initial_stop {
             send(stop);
         }
-        // A command that came before any joint state, and until when it may wait for one.
+        // A command that came before the first contact with the arm, and until when it may wait.
+        // Contact is both directions: a joint state heard, and the trajectory writer matched
+        // with a reader (a volatile trajectory written before that match reaches no arm; the
+        // two matches of a new peer can be seconds apart when a discovery message is lost).
         let mut held: Option<(PrimitiveParameters, tokio::time::Instant)> = None;
-        let far_future = || tokio::time::Instant::now() + Duration::from_secs(3600);
+        let in_contact =
+            |logic: &ExecutorNode| logic.has_heard_the_arm() && arm.has_matched_subscription();
         loop {
+            // Set by the branches after which a held command may be answerable.
+            let mut check_held = false;
             tokio::select! {
                 // The safety stop first, then the freshest joint state before a plan.
                 biased;
@@ -163,9 +172,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                         if let Some(news) = logic.on_joint_state(&state) {
                             log::info!("{fqn}: {news}");
                         }
-                        if let Some((message, _)) = held.take() {
-                            answer(&fqn, &mut logic, &message, &clock, &send, &status);
-                        }
+                        check_held = true;
                     }
                     Some(Err(e)) => log::warn!("{fqn}: reading {JOINT_STATES_TOPIC}: {e:?}"),
                     None => break,
@@ -180,24 +187,34 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                                 message.episode,
                                 message.step
                             ),
-                            Arrival::HoldForArm => {
-                                held = Some((message, tokio::time::Instant::now() + FIRST_STATE_WAIT));
-                            }
-                            Arrival::Answer => {
+                            Arrival::Answer if in_contact(&logic) => {
                                 answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                            }
+                            Arrival::HoldForArm | Arrival::Answer => {
+                                held = Some((message, tokio::time::Instant::now() + FIRST_CONTACT_WAIT));
                             }
                         }
                     }
                     Some(Err(e)) => log::warn!("{fqn}: reading {PARAMETERS_TOPIC}: {e:?}"),
                     None => break,
                 },
-                // No joint state in time: answered now, which rejects it and says why.
-                _ = tokio::time::sleep_until(held.as_ref().map_or_else(far_future, |h| h.1)),
-                    if held.is_some() =>
-                {
-                    if let Some((message, _)) = held.take() {
-                        answer(&fqn, &mut logic, &message, &clock, &send, &status);
-                    }
+                // The writer's match has no event of its own here: polled.
+                _ = tokio::time::sleep(HELD_POLL), if held.is_some() => check_held = true,
+            }
+            // In contact now, or out of time: answered, which rejects it and says why when no
+            // joint state came.
+            let out_of_time = held
+                .as_ref()
+                .is_some_and(|h| tokio::time::Instant::now() >= h.1);
+            if check_held && (out_of_time || in_contact(&logic)) {
+                if out_of_time && !arm.has_matched_subscription() {
+                    log::warn!(
+                        "{fqn}: nothing subscribes to {TRAJECTORY_TOPIC} yet: the trajectory \
+                         may reach no arm"
+                    );
+                }
+                if let Some((message, _)) = held.take() {
+                    answer(&fqn, &mut logic, &message, &clock, &send, &status);
                 }
             }
         }
