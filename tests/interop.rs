@@ -350,14 +350,18 @@ fn b_trajectories_of_a_short_training_run_decode_within_the_limits() {
     let dir = log_dir("train");
     let out = dir.join("run");
     let _ = std::fs::remove_dir_all(&out);
-    // 3 episodes of 3 strikes: 9 trajectories. The arm reader is volatile: start it first.
+    // 4 episodes of 3 strikes: 12 trajectories, of which Cyclone must decode 9. The arm reader
+    // is volatile and started first, but the executor is a new participant: its first
+    // trajectory, about 60 ms after it starts, can go out before its writer has matched
+    // Cyclone's reader (it waits only for some reader, the simulator's), and is then not
+    // Cyclone's to receive (seen once in CI: 8 of 9 with 3 episodes).
     let arm = Peer::spawn(
         domain,
         &["arm", "--count", "9", "--check-limits", "--timeout", "240"],
     );
     std::thread::sleep(Duration::from_secs(2));
     let train = Command::new(env!("CARGO_BIN_EXE_hockey"))
-        .args(["train", "--episodes", "3", "--no-respawn", "--out"])
+        .args(["train", "--episodes", "4", "--no-respawn", "--out"])
         .arg(&out)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .stdin(Stdio::null())
