@@ -142,7 +142,8 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
         let in_contact =
             |logic: &ExecutorNode| logic.has_heard_the_arm() && arm.has_matched_subscription();
         loop {
-            // Set by the branches after which a held command may be answerable.
+            // Set by the branches after which a held command may be answerable (checked only
+            // while one is held: joint states come at 100 Hz).
             let mut check_held = false;
             tokio::select! {
                 // The safety stop first, then the freshest joint state before a plan.
@@ -206,7 +207,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
             let out_of_time = held
                 .as_ref()
                 .is_some_and(|h| tokio::time::Instant::now() >= h.1);
-            if check_held && (out_of_time || in_contact(&logic)) {
+            if check_held && held.is_some() && (out_of_time || in_contact(&logic)) {
                 if out_of_time && !arm.has_matched_subscription() {
                     log::warn!(
                         "{fqn}: nothing subscribes to {TRAJECTORY_TOPIC} yet: the trajectory \
