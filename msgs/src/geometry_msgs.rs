@@ -1,4 +1,5 @@
-//! `geometry_msgs`: [`Point`], [`PointStamped`], [`Pose`], [`Quaternion`], [`Vector3`].
+//! `geometry_msgs`: [`Point`], [`PointStamped`], [`Pose`], [`Quaternion`], [`Vector3`],
+//! [`Transform`], [`TransformStamped`].
 
 use serde::{Deserialize, Serialize};
 
@@ -79,6 +80,30 @@ pub struct Vector3 {
     pub z: f64,
 }
 
+/// `geometry_msgs/Transform`: a rigid transform, the translation applied after the rotation (the
+/// pose of a child frame in its parent frame).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Transform {
+    /// Translation (m).
+    pub translation: Vector3,
+    /// Rotation.
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/TransformStamped`: the pose of frame `child_frame_id` in frame
+/// `header.frame_id` at time `header.stamp` (one edge of the tf tree).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransformStamped {
+    /// Time and parent frame.
+    pub header: Header,
+    /// The child frame.
+    pub child_frame_id: String,
+    /// The child frame's pose in the parent frame.
+    pub transform: Transform,
+}
+
 impl Validate for PointStamped {
     /// The coordinates are finite.
     fn validate(&self) -> Result<(), ValidationError> {
@@ -130,4 +155,22 @@ ros_message!(
     "RIHS01_cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d",
     XYZ_TEXT,
     []
+);
+ros_message!(
+    Transform,
+    "geometry_msgs",
+    "msg",
+    "Transform",
+    "RIHS01_beb83fbe698636351461f6f35d1abb20010c43d55374d81bd041f1ba2581fddc",
+    "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n",
+    [Vector3, Quaternion]
+);
+ros_message!(
+    TransformStamped,
+    "geometry_msgs",
+    "msg",
+    "TransformStamped",
+    "RIHS01_0a241f87d04668d94099cbb5ba11691d5ad32c2f29682e4eb5653424bd275206",
+    "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n",
+    [Header, Transform]
 );

@@ -7,7 +7,7 @@
 //! beside this crate (the ROS package `hockey_msgs`, built by `colcon build`); their Rust types
 //! are in [`msg`] and [`srv`]. The standard types sit in one module per ROS package
 //! ([`builtin_interfaces`], [`std_msgs`], [`geometry_msgs`], [`trajectory_msgs`],
-//! [`sensor_msgs`], [`rosgraph_msgs`], [`std_srvs`]).
+//! [`sensor_msgs`], [`rosgraph_msgs`], [`std_srvs`], [`tf2_msgs`], [`visualization_msgs`]).
 //!
 //! Every message type implements [`RosMessage`] (its ROS and DDS type names, RIHS01 type hash and
 //! `ros2msg` definition); every service implements [`RosService`]. [`cdr`] encodes and decodes
@@ -35,8 +35,10 @@ pub mod sensor_msgs;
 pub mod srv;
 pub mod std_msgs;
 pub mod std_srvs;
+pub mod tf2_msgs;
 pub mod trajectory_msgs;
 mod validate;
+pub mod visualization_msgs;
 
 pub use validate::{Validate, ValidationError};
 

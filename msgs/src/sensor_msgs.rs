@@ -1,4 +1,5 @@
-//! `sensor_msgs`: [`JointState`], [`Image`], [`CameraInfo`] and [`RegionOfInterest`].
+//! `sensor_msgs`: [`JointState`], [`Image`], [`CameraInfo`], [`RegionOfInterest`] and
+//! [`CompressedImage`] (a part of `visualization_msgs/Marker`).
 
 use serde::{Deserialize, Serialize};
 
@@ -58,6 +59,20 @@ impl Image {
             _ => return None,
         })
     }
+}
+
+/// `sensor_msgs/CompressedImage`: an encoded image (`format` e.g. `png`, `jpeg`); here only as
+/// the (empty) texture of a `visualization_msgs/Marker`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompressedImage {
+    /// Acquisition time and the camera's frame.
+    pub header: Header,
+    /// The encoding of `data`.
+    pub format: String,
+    /// The encoded image.
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
 }
 
 /// `sensor_msgs/RegionOfInterest`: a rectangle of an image; all zero means the full image.
@@ -210,6 +225,15 @@ ros_message!(
     "Image",
     "RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47",
     "std_msgs/Header header\nuint32 height\nuint32 width\nstring encoding\nuint8 is_bigendian\nuint32 step\nuint8[] data\n",
+    [Header]
+);
+ros_message!(
+    CompressedImage,
+    "sensor_msgs",
+    "msg",
+    "CompressedImage",
+    "RIHS01_15640771531571185e2efc8a100baf923961a4d15d5569652e6cb6691e8e371a",
+    "std_msgs/Header header\nstring format\nuint8[] data\n",
     [Header]
 );
 ros_message!(

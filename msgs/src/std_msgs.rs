@@ -1,4 +1,4 @@
-//! `std_msgs`: [`Header`] and [`String`].
+//! `std_msgs`: [`Header`], [`String`] and [`ColorRGBA`].
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +23,20 @@ pub struct String {
     pub data: std::string::String,
 }
 
+/// `std_msgs/ColorRGBA`: a colour, each component 0..1 (`a` = 1 is opaque).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColorRGBA {
+    /// Red.
+    pub r: f32,
+    /// Green.
+    pub g: f32,
+    /// Blue.
+    pub b: f32,
+    /// Opacity.
+    pub a: f32,
+}
+
 ros_message!(
     Header,
     "std_msgs",
@@ -39,5 +53,14 @@ ros_message!(
     "String",
     "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18",
     "string data\n",
+    []
+);
+ros_message!(
+    ColorRGBA,
+    "std_msgs",
+    "msg",
+    "ColorRGBA",
+    "RIHS01_77a7a5b9ae477306097665106e0413ba74440245b1f3d0c6d6405fe5c7813fe8",
+    "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n",
     []
 );

@@ -12,19 +12,23 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use hockey_msgs::builtin_interfaces::{Duration, Time};
-use hockey_msgs::geometry_msgs::{Point, PointStamped, Pose, Quaternion, Vector3};
+use hockey_msgs::geometry_msgs::{
+    Point, PointStamped, Pose, Quaternion, Transform, TransformStamped, Vector3,
+};
 use hockey_msgs::msg::{
     DecisionRequest, EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters,
     StrikeResult,
 };
 use hockey_msgs::rosgraph_msgs::Clock;
-use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState, RegionOfInterest};
+use hockey_msgs::sensor_msgs::{CameraInfo, CompressedImage, Image, JointState, RegionOfInterest};
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
-use hockey_msgs::std_msgs::{self, Header};
+use hockey_msgs::std_msgs::{self, ColorRGBA, Header};
 use hockey_msgs::std_srvs::{
     SetBool, SetBoolRequest, SetBoolResponse, Trigger, TriggerRequest, TriggerResponse,
 };
+use hockey_msgs::tf2_msgs::TFMessage;
 use hockey_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use hockey_msgs::visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate};
 use hockey_msgs::{RosMessage, RosService, Validate, cdr};
 use serde_json::{Map, Value};
 
@@ -158,6 +162,15 @@ golden! {
     executor_status: ExecutorStatus,
     reset_puck_request: ResetPuckRequest,
     reset_puck_response: ResetPuckResponse,
+    color_rgba: ColorRGBA,
+    transform: Transform,
+    transform_stamped: TransformStamped,
+    tf_message: TFMessage,
+    compressed_image: CompressedImage,
+    uv_coordinate: UVCoordinate,
+    mesh_file: MeshFile,
+    marker: Marker,
+    marker_array: MarkerArray,
 }
 
 #[test]
@@ -243,6 +256,7 @@ fn fixtures_of_validated_types_pass_validation() {
     assert!(all_valid(validity::<EpisodeResult>()));
     assert!(all_valid(validity::<ExecutorStatus>()));
     assert!(all_valid(validity::<ResetPuckRequest>()));
+    assert!(all_valid(validity::<TFMessage>()));
     // The empty trajectory has no joint names.
     assert_eq!(
         validity::<JointTrajectory>(),

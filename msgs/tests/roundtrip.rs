@@ -9,17 +9,21 @@
 use std::fmt::Debug;
 
 use hockey_msgs::builtin_interfaces::{Duration, Time};
-use hockey_msgs::geometry_msgs::{Point, PointStamped, Pose, Quaternion, Vector3};
+use hockey_msgs::geometry_msgs::{
+    Point, PointStamped, Pose, Quaternion, Transform, TransformStamped, Vector3,
+};
 use hockey_msgs::msg::{
     DecisionRequest, EpisodeResult, ExecutorStatus, LearnerStatus, PrimitiveParameters,
     StrikeResult,
 };
 use hockey_msgs::rosgraph_msgs::Clock;
-use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState, RegionOfInterest};
+use hockey_msgs::sensor_msgs::{CameraInfo, CompressedImage, Image, JointState, RegionOfInterest};
 use hockey_msgs::srv::{ResetPuckRequest, ResetPuckResponse};
-use hockey_msgs::std_msgs::{self, Header};
+use hockey_msgs::std_msgs::{self, ColorRGBA, Header};
 use hockey_msgs::std_srvs::{SetBoolRequest, SetBoolResponse, TriggerRequest, TriggerResponse};
+use hockey_msgs::tf2_msgs::TFMessage;
 use hockey_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use hockey_msgs::visualization_msgs::{Marker, MarkerArray, MeshFile, UVCoordinate};
 use hockey_msgs::{RosMessage, cdr};
 use proptest::array::{uniform9, uniform12};
 use proptest::collection::vec;
@@ -408,6 +412,87 @@ fn reset_puck_response() -> impl Strategy<Value = ResetPuckResponse> {
     })
 }
 
+fn color() -> impl Strategy<Value = ColorRGBA> {
+    (any::<f32>(), any::<f32>(), any::<f32>(), any::<f32>()).prop_map(|(r, g, b, a)| ColorRGBA {
+        r,
+        g,
+        b,
+        a,
+    })
+}
+
+fn transform() -> impl Strategy<Value = Transform> {
+    (vector3(), quaternion()).prop_map(|(translation, rotation)| Transform {
+        translation,
+        rotation,
+    })
+}
+
+fn transform_stamped() -> impl Strategy<Value = TransformStamped> {
+    (header(), text(), transform()).prop_map(|(header, child_frame_id, transform)| {
+        TransformStamped {
+            header,
+            child_frame_id,
+            transform,
+        }
+    })
+}
+
+fn tf_message() -> impl Strategy<Value = TFMessage> {
+    vec(transform_stamped(), 0..4).prop_map(|transforms| TFMessage { transforms })
+}
+
+fn compressed_image() -> impl Strategy<Value = CompressedImage> {
+    (header(), text(), vec(any::<u8>(), 0..16)).prop_map(|(header, format, data)| CompressedImage {
+        header,
+        format,
+        data,
+    })
+}
+
+fn uv_coordinate() -> impl Strategy<Value = UVCoordinate> {
+    (any::<f32>(), any::<f32>()).prop_map(|(u, v)| UVCoordinate { u, v })
+}
+
+fn mesh_file() -> impl Strategy<Value = MeshFile> {
+    (text(), vec(any::<u8>(), 0..16)).prop_map(|(filename, data)| MeshFile { filename, data })
+}
+
+fn marker() -> impl Strategy<Value = Marker> {
+    let identity = (header(), text(), any::<i32>(), any::<i32>(), any::<i32>());
+    let shape = (pose(), vector3(), color(), duration(), any::<bool>());
+    let vertices = (vec(point(), 0..4), vec(color(), 0..3));
+    let texture = (text(), compressed_image(), vec(uv_coordinate(), 0..3));
+    let rest = (text(), text(), mesh_file(), any::<bool>());
+    (identity, shape, vertices, texture, rest).prop_map(
+        |(identity, shape, vertices, texture, rest)| Marker {
+            header: identity.0,
+            ns: identity.1,
+            id: identity.2,
+            type_: identity.3,
+            action: identity.4,
+            pose: shape.0,
+            scale: shape.1,
+            color: shape.2,
+            lifetime: shape.3,
+            frame_locked: shape.4,
+            points: vertices.0,
+            colors: vertices.1,
+            texture_resource: texture.0,
+            texture: texture.1,
+            uv_coordinates: texture.2,
+            text: rest.0,
+            mesh_resource: rest.1,
+            mesh_file: rest.2,
+            mesh_use_embedded_materials: rest.3,
+        },
+    )
+}
+
+fn marker_array() -> impl Strategy<Value = MarkerArray> {
+    vec(marker(), 0..3).prop_map(|markers| MarkerArray { markers })
+}
+
 // ---- one module of three properties per type ---------------------------------------------
 
 macro_rules! properties {
@@ -470,4 +555,13 @@ properties! {
     executor_status: ExecutorStatus = executor_status();
     reset_puck_request: ResetPuckRequest = reset_puck_request();
     reset_puck_response: ResetPuckResponse = reset_puck_response();
+    color_rgba: ColorRGBA = color();
+    transform: Transform = transform();
+    transform_stamped: TransformStamped = transform_stamped();
+    tf_message: TFMessage = tf_message();
+    compressed_image: CompressedImage = compressed_image();
+    uv_coordinate: UVCoordinate = uv_coordinate();
+    mesh_file: MeshFile = mesh_file();
+    marker: Marker = marker();
+    marker_array: MarkerArray = marker_array();
 }
