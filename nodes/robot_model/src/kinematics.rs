@@ -110,7 +110,7 @@ impl PlacedShape {
 }
 
 /// One step of the chain from the URDF root to the stick link.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 struct ChainStep {
     /// The URDF joint origin (pose of the child frame in the parent frame at zero angle).
     origin: Isometry3<f64>,
@@ -118,10 +118,44 @@ struct ChainStep {
     actuated: Option<(Unit<Vector3<f64>>, usize)>,
 }
 
+/// One joint of the URDF's whole tree: the edge from its parent link's frame to its child
+/// link's frame, as `robot_state_publisher` publishes it on `/tf` (moving joints) or
+/// `/tf_static` (fixed joints). Links off the chain to the stick (the floor, say) are here too.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeJoint {
+    /// URDF joint name.
+    pub name: String,
+    /// The parent link (the transform's `frame_id`).
+    pub parent: String,
+    /// The child link (the transform's `child_frame_id`).
+    pub child: String,
+    step: ChainStep,
+}
+
+impl TreeJoint {
+    /// Whether the joint is fixed (its transform never changes).
+    pub fn is_fixed(&self) -> bool {
+        self.step.actuated.is_none()
+    }
+
+    /// The index of the joint in a [`JointVector`], for actuated joints.
+    pub fn joint_index(&self) -> Option<usize> {
+        self.step.actuated.map(|(_, index)| index)
+    }
+
+    /// Pose of the child link's frame in the parent link's frame at `positions` (the forward
+    /// kinematics of one joint: the URDF origin, then the rotation about the axis).
+    pub fn child_pose(&self, positions: &JointVector) -> Isometry3<f64> {
+        step_transform(&self.step, positions)
+    }
+}
+
 /// The hockey robot: the actuated chain, its limits, the stick and the static scene shapes.
 #[derive(Debug, Clone)]
 pub struct RobotModel {
     chain: Vec<ChainStep>,
+    tree: Vec<TreeJoint>,
+    root: String,
     limits: Vec<JointLimits>,
     stick_shapes: Vec<PlacedShape>,
     /// Corners of the stick shapes' bounding boxes in the stick frame: the points whose speed
@@ -174,6 +208,7 @@ impl RobotModel {
         joints_root_to_stick.reverse();
 
         let mut chain = Vec::with_capacity(joints_root_to_stick.len());
+        let mut chain_names = Vec::with_capacity(joints_root_to_stick.len());
         let mut limits = Vec::with_capacity(JOINT_COUNT);
         for joint in joints_root_to_stick {
             let actuated = match joint.joint_type {
@@ -209,6 +244,7 @@ impl RobotModel {
                 origin: urdf_pose(&joint.origin),
                 actuated,
             });
+            chain_names.push(joint.name.as_str());
         }
         if limits.len() != JOINT_COUNT {
             return Err(ModelError::UrdfModel(format!(
@@ -228,6 +264,31 @@ impl RobotModel {
             .collect();
 
         let root = link;
+        let tree = robot
+            .joints
+            .iter()
+            .map(|joint| {
+                let step = match chain_names.iter().position(|name| *name == joint.name) {
+                    Some(at) => chain[at].clone(),
+                    None if joint.joint_type == urdf_rs::JointType::Fixed => ChainStep {
+                        origin: urdf_pose(&joint.origin),
+                        actuated: None,
+                    },
+                    None => {
+                        return Err(ModelError::UrdfModel(format!(
+                            "joint `{}` moves but is not on the chain to `{stick_link}`",
+                            joint.name
+                        )));
+                    }
+                };
+                Ok(TreeJoint {
+                    name: joint.name.clone(),
+                    parent: joint.parent.link.clone(),
+                    child: joint.child.link.clone(),
+                    step,
+                })
+            })
+            .collect::<Result<Vec<_>, ModelError>>()?;
         let mut scene_shapes = Vec::new();
         let mut fixed_to_root = vec![(root, Isometry3::identity())];
         while let Some((name, pose)) = fixed_to_root.pop() {
@@ -243,11 +304,24 @@ impl RobotModel {
 
         Ok(Self {
             chain,
+            tree,
+            root: root.to_owned(),
             limits,
             stick_shapes,
             stick_corners,
             scene_shapes,
         })
+    }
+
+    /// Every joint of the URDF, in file order: the edges of the tf tree.
+    pub fn tree_joints(&self) -> &[TreeJoint] {
+        &self.tree
+    }
+
+    /// The URDF's root link (`world` in `urdf/lwr4plus_hockey.urdf`), the frame of
+    /// [`RobotModel::stick_pose`].
+    pub fn root_link(&self) -> &str {
+        &self.root
     }
 
     /// Limits of the actuated joints in chain order.
@@ -443,6 +517,32 @@ mod tests {
         let flange = robot.flange_pose(&elbow_sideways);
         assert_near(flange.translation.vector, [0.0, 0.468, 1.31]);
         assert_near(flange.rotation * Vector3::z(), [0.0, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn the_tree_composes_to_the_chain() {
+        let robot = robot();
+        assert_eq!(robot.root_link(), "world");
+        let joints = robot.tree_joints();
+        // world -> floor, world -> pedestal, pedestal -> base, 7 revolute joints, the stick.
+        assert_eq!(joints.len(), 11);
+        assert_eq!(joints.iter().filter(|j| !j.is_fixed()).count(), JOINT_COUNT);
+        let indices: Vec<usize> = joints.iter().filter_map(TreeJoint::joint_index).collect();
+        assert_eq!(indices, (0..JOINT_COUNT).collect::<Vec<_>>());
+        let positions = [0.3, -1.2, 0.4, 1.5, -0.2, -0.1, 0.7];
+        // Walk from the stick up to the root through the parents.
+        let mut pose = Isometry3::identity();
+        let mut link = DEFAULT_STICK_LINK.to_owned();
+        while let Some(joint) = joints.iter().find(|j| j.child == link) {
+            pose = joint.child_pose(&positions) * pose;
+            link = joint.parent.clone();
+        }
+        assert_eq!(link, "world");
+        let chain = robot.stick_pose(&positions);
+        assert!((pose.translation.vector - chain.translation.vector).norm() < 1e-12);
+        assert!(pose.rotation.angle_to(&chain.rotation) < 1e-12);
+        let floor = joints.iter().find(|j| j.child == "floor").unwrap();
+        assert!(floor.is_fixed() && floor.parent == "world");
     }
 
     #[test]

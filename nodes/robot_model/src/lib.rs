@@ -29,5 +29,5 @@ pub use arm::TrajectoryArm;
 pub use camera::CameraInfo;
 pub use demonstration::Demonstration;
 pub use error::ModelError;
-pub use kinematics::{JOINT_COUNT, JointVector, RobotModel};
+pub use kinematics::{JOINT_COUNT, JointVector, RobotModel, TreeJoint};
 pub use trajectory::JointTrajectory;
