@@ -5,6 +5,9 @@
 //! The embedded defaults are the files in `urdf/` and `params/`, compiled into the binary so that
 //! `hockey` runs from anywhere.
 
+use crate::exploration::{
+    SENSITIVITY_STEP, TaskSpaceStd, blade_sensitivity, task_space_covariance,
+};
 use crate::report::StrikePaths;
 use anyhow::{Context, Result};
 use dmp_executor::msg::{as_sent, write_joint_trajectory};
@@ -257,7 +260,30 @@ impl HockeyTask {
             // The demonstration is an informed start: options begin close to it (a full
             // standard deviation of random offset left some seeds aiming past the puck).
             option_spread: 0.3,
+            covariance: None,
         }
+    }
+
+    /// Where learning starts with task-space exploration: every option around the
+    /// demonstration, with the covariance that gives the blade `std` where the demonstration's
+    /// strike passes the control puck, `position_std` and `velocity_std` per joint as the metric
+    /// of omega ([`crate::exploration`]).
+    pub fn task_space_initial_policy(
+        &mut self,
+        std: &TaskSpaceStd,
+        position_std: f64,
+        velocity_std: f64,
+    ) -> Result<InitialPolicy> {
+        let per_joint = self.initial_policy(position_std, velocity_std);
+        let step: Vec<f64> = per_joint.std.iter().map(|s| s * SENSITIVITY_STEP).collect();
+        let omega = self.demonstration_omega;
+        let sensitivity = blade_sensitivity(self, &omega, &step)?;
+        let covariance = task_space_covariance(&sensitivity.matrix, std, &per_joint.std)?;
+        Ok(InitialPolicy::with_covariance(
+            per_joint.mean,
+            &covariance,
+            per_joint.option_spread,
+        ))
     }
 
     /// The joint trajectory of omega exactly as the dmp_executor node sends it (same planner,

@@ -3,6 +3,7 @@
 
 pub mod commands;
 pub mod evaluate;
+pub mod exploration;
 pub mod hockey;
 pub mod node_set;
 pub mod operator;

@@ -2,7 +2,7 @@
 //! and its dispatch; each subcommand is a module of [`hockey::commands`].
 
 use clap::{Parser, Subcommand};
-use hockey::commands::{evaluate, train, via_point};
+use hockey::commands::{evaluate, exploration, train, via_point};
 use hockey::node_set::{self, NodeName};
 
 #[derive(Parser, Debug)]
@@ -22,6 +22,9 @@ enum Command {
     Train(train::TrainArgs),
     /// Evaluate episodes given as JSON lines on stdin (the simulator as a black box).
     Evaluate(evaluate::EvaluateArgs),
+    /// The task-space exploration of a strike: what it does to the blade, and the learner
+    /// parameters that give it (`--params`).
+    Exploration(exploration::ExplorationArgs),
     /// Learn the paper's via-point task (Sec. IV-B) in process: time-indexed, episodic or model-based.
     ViaPoint(via_point::ViaPointArgs),
     /// On a real robot: serve the episode manager's reset requests by asking an operator to
@@ -53,6 +56,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Train(args) => train::run(&args),
         Command::Evaluate(args) => evaluate::run(&args),
+        Command::Exploration(args) => exploration::run(&args),
         Command::ViaPoint(args) => via_point::run(&args),
         Command::Node(args) => exit_with(run_node(args)),
         Command::Operator(args) => {

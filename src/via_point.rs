@@ -129,6 +129,7 @@ impl ViaPointTask {
             mean: vec![0.0; self.basis() + 1],
             std,
             option_spread: 1.0,
+            covariance: None,
         }
     }
 

@@ -3,6 +3,7 @@
 //! configuration files, and the files a run writes.
 
 pub mod evaluate;
+pub mod exploration;
 pub mod train;
 pub mod via_point;
 

@@ -13,7 +13,9 @@ use episode_manager::EpisodeRecord;
 
 use super::{RunArgs, load_learner_config, run_or_compare, summary_of};
 use crate::Algorithm;
-use crate::hockey::{StateSource, TargetStart};
+use crate::exploration::TaskSpaceStd;
+use crate::hockey::{HockeyTask, StateSource, TargetStart};
+use learner::InitialPolicy;
 
 /// The flags of `hockey train`.
 #[derive(clap::Args, Debug)]
@@ -55,6 +57,14 @@ pub struct TrainArgs {
     /// Initial exploration of the goal velocities (rad/s, per joint).
     #[arg(long, default_value_t = 0.25)]
     pub velocity_std: f64,
+    /// How the initial exploration is given: per joint (--position-std, --velocity-std: the
+    /// paper's) or on the blade where it passes the puck (--blade-*-std, --null-space-std; the
+    /// per-joint values are then the metric of omega).
+    #[arg(long, value_enum, default_value = "per-joint")]
+    pub exploration: Exploration,
+    /// The task-space exploration.
+    #[command(flatten)]
+    pub task_space: TaskSpaceStd,
     /// The flags every learning subcommand has.
     #[command(flatten)]
     pub run: RunArgs,
@@ -69,6 +79,28 @@ impl TrainArgs {
         let matches =
             Self::augment_args(clap::Command::new("train")).try_get_matches_from(&command[1..])?;
         Ok(Self::from_arg_matches(&matches)?)
+    }
+}
+
+/// How the initial exploration is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Exploration {
+    /// Per joint: the same exploration for every joint's goal position and velocity.
+    PerJoint,
+    /// On the blade where the demonstration's strike passes the puck, mapped into omega
+    /// through the arm's kinematics.
+    TaskSpace,
+}
+
+impl TrainArgs {
+    /// Where learning starts, as the exploration flags say.
+    fn initial_policy(&self, task: &mut HockeyTask) -> Result<InitialPolicy> {
+        match self.exploration {
+            Exploration::PerJoint => Ok(task.initial_policy(self.position_std, self.velocity_std)),
+            Exploration::TaskSpace => task
+                .task_space_initial_policy(&self.task_space, self.position_std, self.velocity_std)
+                .context("the task-space exploration"),
+        }
     }
 }
 

@@ -994,6 +994,7 @@ mod tests {
             mean: vec![0.5, 0.0],
             std: vec![0.3, 0.3],
             option_spread: 0.3,
+            covariance: None,
         };
         Hireps::new(config, SHAPE, &initial, 7).unwrap()
     }

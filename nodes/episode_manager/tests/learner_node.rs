@@ -76,6 +76,7 @@ fn node_config(algorithm: Algorithm) -> NodeConfig {
         initial_mean: vec![0.1, -0.2, 0.0, 0.3],
         initial_std: vec![0.5, 0.5, 1.0, 0.2],
         option_spread: 0.3,
+        covariance: None,
         hireps: HirepsConfig {
             options: 2,
             episodes_per_iteration: 6,
@@ -180,11 +181,7 @@ impl Policy for OverTopics {
 /// concatenated task, its initial policy the per-strike one repeated K times.
 fn concatenated_run(config: &NodeConfig) -> (Vec<Vec<f64>>, Vec<String>) {
     let initial = config.initial_policy();
-    let repeated = InitialPolicy {
-        mean: initial.mean.repeat(SHAPE.steps),
-        std: initial.std.repeat(SHAPE.steps),
-        option_spread: initial.option_spread,
-    };
+    let repeated = initial.repeated(SHAPE.steps).unwrap();
     let mut task = Concatenated::new(toy());
     let mut learner =
         Hireps::new(config.hireps.clone(), task.shape(), &repeated, config.seed).unwrap();

@@ -52,6 +52,7 @@ fn main() {
         mean: vec![0.0; 14],
         std: vec![0.1; 14],
         option_spread: 0.0,
+        covariance: None,
     };
     let mut learner = Learner::new(
         Algorithm::ModelBased,

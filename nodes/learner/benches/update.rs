@@ -40,6 +40,7 @@ fn main() {
         mean: vec![0.0; 14],
         std: vec![1.0; 14],
         option_spread: 1.0,
+        covariance: None,
     };
     let mut learner = Hireps::new(config, SHAPE, &init, 5).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(9);

@@ -55,6 +55,17 @@ pub struct HirepsConfig {
     /// (the paper's appendix). Off: the final reward r(s_{K+1}) is added to the last step's reward,
     /// i.e. V_{K+1} = r is known, which needs no feature matching of the final states.
     pub final_state_distribution: bool,
+    /// Cumulative step-size adaptation of every option's exploration, as CMA-ES adapts its step
+    /// size (Hansen and Ostermeier 2001): the option's mean shifts, in units of the exploration
+    /// that found them, are summed along an evolution path; a path longer than random shifts
+    /// would give (the updates keep moving the same way) widens the exploration, a shorter one
+    /// narrows it. Off (the paper): weighted ML alone, which can only narrow it.
+    pub step_size_adaptation: bool,
+    /// MORE's entropy bound (Abdolmaleki, Lioutikov, Peters, Lau, Reis, Neumann, NIPS 2015): an
+    /// update lowers an option's entropy by at most this many nats; a narrower weighted-ML fit
+    /// is widened to it. `None` (the paper): no bound.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub entropy_loss_bound: Option<f64>,
     /// Maximum dual solver iterations.
     pub max_solver_iterations: usize,
     /// A solution is accepted while every realised KL is below `epsilon * (1 + kl_tolerance)`.
@@ -76,6 +87,8 @@ impl Default for HirepsConfig {
             feature_degree: 2,
             state_dependent_options: true,
             final_state_distribution: false,
+            step_size_adaptation: false,
+            entropy_loss_bound: None,
             max_solver_iterations: 500,
             kl_tolerance: 0.1,
         }
@@ -130,6 +143,11 @@ impl HirepsConfig {
         }
         if self.feature_degree < 2 {
             return Err(bad("feature_degree", self.feature_degree, "at least 2"));
+        }
+        if let Some(bound) = self.entropy_loss_bound
+            && !(bound.is_finite() && bound >= 0.0)
+        {
+            return Err(bad("entropy_loss_bound", bound, "a finite number >= 0"));
         }
         if self.max_solver_iterations == 0 {
             return Err(bad(

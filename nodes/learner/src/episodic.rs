@@ -33,11 +33,7 @@ impl Episodic {
         initial: &InitialPolicy,
         seed: u64,
     ) -> Result<Self> {
-        let concatenated = InitialPolicy {
-            mean: initial.mean.repeat(shape.steps),
-            std: initial.std.repeat(shape.steps),
-            option_spread: initial.option_spread,
-        };
+        let concatenated = initial.repeated(shape.steps)?;
         let inner = Hireps::new(config, Self::inner_shape(&shape), &concatenated, seed)?;
         Ok(Self {
             shape,

@@ -34,6 +34,72 @@ pub struct InitialPolicy {
     pub std: Vec<f64>,
     /// Scale of the random offset of each option's mean, in units of `std` (0 = all at `mean`).
     pub option_spread: f64,
+    /// The full initial covariance (row-major, `mean.len()` squared values) when the exploration
+    /// is correlated across parameters, as task-space exploration is; `std` is then the square
+    /// root of its diagonal. `None`: the diagonal of `std` squared.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub covariance: Option<Vec<f64>>,
+}
+
+impl InitialPolicy {
+    /// An initial policy with a full covariance; `std` is the square root of its diagonal.
+    pub fn with_covariance(mean: Vec<f64>, covariance: &DMatrix<f64>, option_spread: f64) -> Self {
+        Self {
+            std: covariance.diagonal().iter().map(|v| v.sqrt()).collect(),
+            mean,
+            option_spread,
+            covariance: Some(covariance.as_slice().to_vec()),
+        }
+    }
+
+    /// The initial covariance, checked: the given one (square, finite, symmetric, its diagonal
+    /// `std` squared) or the diagonal of `std` squared.
+    pub fn covariance_matrix(&self) -> Result<DMatrix<f64>> {
+        let d = self.std.len();
+        let Some(values) = &self.covariance else {
+            return Ok(DMatrix::from_diagonal(&DVector::from_iterator(
+                d,
+                self.std.iter().map(|s| s * s),
+            )));
+        };
+        expect_len("initial covariance (d * d values)", d * d, values.len())?;
+        expect_finite("initial covariance", values)?;
+        let matrix = DMatrix::from_column_slice(d, d, values);
+        let asymmetry = (&matrix - matrix.transpose()).abs().max();
+        let matches_std = (0..d).all(|j| {
+            let variance = self.std[j] * self.std[j];
+            (matrix[(j, j)] - variance).abs() <= 1e-9 * variance.max(f64::MIN_POSITIVE)
+        });
+        if asymmetry > 1e-9 * matrix.abs().max() || !matches_std {
+            return Err(LearnerError::InvalidConfig {
+                field: "initial covariance",
+                value: format!("asymmetry {asymmetry:.3e}, diagonal = std^2: {matches_std}"),
+                expected: "a symmetric matrix whose diagonal is initial std squared",
+            });
+        }
+        Ok(matrix)
+    }
+
+    /// The same policy repeated `times` times over concatenated parameters (block diagonal).
+    pub fn repeated(&self, times: usize) -> Result<Self> {
+        let block = self.covariance_matrix()?;
+        let d = block.nrows();
+        let mut covariance = DMatrix::zeros(d * times, d * times);
+        for t in 0..times {
+            covariance
+                .view_mut((t * d, t * d), (d, d))
+                .copy_from(&block);
+        }
+        Ok(Self {
+            mean: self.mean.repeat(times),
+            std: self.std.repeat(times),
+            option_spread: self.option_spread,
+            covariance: self
+                .covariance
+                .as_ref()
+                .map(|_| covariance.as_slice().to_vec()),
+        })
+    }
 }
 
 /// One decision: the option o and the primitive parameters omega it produced.
@@ -178,6 +244,10 @@ pub struct Hireps {
     iteration: usize,
     /// The previous update's dual solution: the next solve starts there.
     last_dual_solution: Option<Vec<f64>>,
+    /// The evolution path of every option of every step, with `step_size_adaptation` (empty
+    /// until its first update).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    evolution_paths: Vec<Vec<DVector<f64>>>,
 }
 
 impl Hireps {
@@ -203,7 +273,7 @@ impl Hireps {
         }
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let omega_scale = DVector::from_column_slice(&initial.std);
-        let covariance = DMatrix::from_diagonal(&omega_scale.map(|s| s * s));
+        let covariance = initial.covariance_matrix()?;
         let policies = (0..shape.steps)
             .map(|_| {
                 let options = (0..config.options)
@@ -231,6 +301,7 @@ impl Hireps {
             rng,
             iteration: 0,
             last_dual_solution: None,
+            evolution_paths: Vec::new(),
         })
     }
 
@@ -258,6 +329,16 @@ impl Hireps {
         crate::error::expect_finite("exploration scale", self.omega_scale.as_slice())?;
         for sample in self.window.iter().flatten().chain(&self.batch) {
             sample.validate(&self.shape, self.config.options)?;
+        }
+        if !self.evolution_paths.is_empty() {
+            expect_len("evolution paths (K)", steps, self.evolution_paths.len())?;
+            for paths in &self.evolution_paths {
+                expect_len("evolution paths per step", self.config.options, paths.len())?;
+                for path in paths {
+                    expect_len("evolution path", omega_dim, path.len())?;
+                    expect_finite("evolution path", path.as_slice())?;
+                }
+            }
         }
         Ok(())
     }
@@ -457,7 +538,11 @@ impl Hireps {
             ));
             return report;
         }
-        let fitted: Result<Vec<StepPolicy>, String> = (0..k_max)
+        if self.config.step_size_adaptation && self.evolution_paths.is_empty() {
+            let zero = DVector::zeros(self.shape.omega_dim);
+            self.evolution_paths = vec![vec![zero; self.config.options]; k_max];
+        }
+        let fitted: Result<Vec<(StepPolicy, Vec<DVector<f64>>)>, String> = (0..k_max)
             .map(|k| {
                 self.fit_step(
                     k,
@@ -469,9 +554,13 @@ impl Hireps {
             })
             .collect();
         match fitted {
-            Ok(policies) => {
+            Ok(fitted) => {
+                let (policies, paths): (Vec<_>, Vec<_>) = fitted.into_iter().unzip();
                 report.exploration = policies.iter().map(|p| self.exploration(p)).collect();
                 self.policies = policies;
+                if self.config.step_size_adaptation {
+                    self.evolution_paths = paths;
+                }
                 self.last_dual_solution = Some(solution.x);
                 self.iteration += 1;
                 report.iteration = self.iteration;
@@ -504,7 +593,9 @@ impl Hireps {
             .sum()
     }
 
-    /// Weighted maximum likelihood of step k's gating and options from the dual's weights.
+    /// Weighted maximum likelihood of step k's gating and options from the dual's weights, with
+    /// the exploration adapted as configured; also the options' new evolution paths (empty
+    /// without step-size adaptation).
     fn fit_step(
         &self,
         k: usize,
@@ -512,7 +603,7 @@ impl Hireps {
         omegas: &DMatrix<f64>,
         weights: &DMatrix<f64>,
         standardiser: &Standardiser,
-    ) -> Result<StepPolicy, String> {
+    ) -> Result<(StepPolicy, Vec<DVector<f64>>), String> {
         let old = &self.policies[k];
         let n = states.ncols();
         let inputs = if self.config.state_dependent_options {
@@ -529,14 +620,17 @@ impl Hireps {
         let mut prior = Vec::with_capacity(self.config.options);
         let mut options = Vec::with_capacity(self.config.options);
         let mut components = Vec::with_capacity(self.config.options);
+        let mut paths = Vec::new();
         for o in 0..self.config.options {
             let row: Vec<f64> = weights.row(o).iter().copied().collect();
             let mass: f64 = row.iter().sum();
             prior.push(mass.max(MIN_GATING_PRIOR));
+            let old_path = self.evolution_paths.get(k).and_then(|p| p.get(o));
             let refit = normalised(&row).filter(|w| effective_sample_size(w) >= MIN_OPTION_ESS);
             let Some(w) = refit else {
                 options.push(old.options[o].clone());
                 components.push(old.gating_component(o).clone());
+                paths.extend(old_path.cloned());
                 continue;
             };
             let (coefficients, covariance) =
@@ -545,24 +639,88 @@ impl Hireps {
             let covariance =
                 floor_covariance(&covariance, &self.omega_scale, self.config.covariance_floor);
             let lambda = self.config.covariance_shrinkage;
-            let covariance = old.options[o].covariance() * lambda + covariance * (1.0 - lambda);
-            let option = OptionPolicy::new(
-                raw_gain(&coefficients, standardiser, self.shape),
-                covariance,
-            )
-            .map_err(|e| format!("step {} option {o}: {e}", k + 1))?;
-            options.push(option);
+            let mut covariance = old.options[o].covariance() * lambda + covariance * (1.0 - lambda);
+            let gain = raw_gain(&coefficients, standardiser, self.shape);
             let (mean, cov) = weighted_mean_covariance(states, &w);
+            if let Some(path) = old_path {
+                let (path, factor) =
+                    step_size_path(path, &old.options[o], &gain, mean.as_slice(), &w).ok_or_else(
+                        || format!("step {} option {o}: singular exploration", k + 1),
+                    )?;
+                covariance *= factor;
+                paths.push(path);
+            }
+            if let Some(bound) = self.config.entropy_loss_bound {
+                covariance = bound_entropy_loss(old.options[o].covariance(), covariance, bound)
+                    .ok_or_else(|| format!("step {} option {o}: singular exploration", k + 1))?;
+            }
+            let option = OptionPolicy::new(gain, covariance)
+                .map_err(|e| format!("step {} option {o}: {e}", k + 1))?;
+            options.push(option);
             let cov = floor_covariance(&cov, standardiser.std(), GATING_COVARIANCE_FLOOR);
             components.push(
                 Gaussian::new(mean, cov).map_err(|e| format!("step {} gating {o}: {e}", k + 1))?,
             );
         }
-        Ok(StepPolicy {
-            gating: Gating::new(&prior, components),
-            options,
-        })
+        Ok((
+            StepPolicy {
+                gating: Gating::new(&prior, components),
+                options,
+            },
+            paths,
+        ))
     }
+}
+
+/// One step of cumulative step-size adaptation (CMA-ES's CSA, with its default constants for
+/// dimension d and the weights' effective sample size as mu_eff) for an option whose mean moves
+/// from `old`'s to `gain`'s at the weighted mean state: the new evolution path and the factor
+/// of the new covariance. `None` if the old covariance is singular.
+fn step_size_path(
+    path: &DVector<f64>,
+    old: &OptionPolicy,
+    gain: &DMatrix<f64>,
+    state: &[f64],
+    weights: &[f64],
+) -> Option<(DVector<f64>, f64)> {
+    let d = path.len() as f64;
+    let mu = effective_sample_size(weights);
+    let c = (mu + 2.0) / (d + mu + 5.0);
+    let damping = 1.0 + 2.0 * (((mu - 1.0) / (d + 1.0)).sqrt() - 1.0).max(0.0) + c;
+    let chi = d.sqrt() * (1.0 - 1.0 / (4.0 * d) + 1.0 / (21.0 * d * d));
+    let mut new_mean = gain.column(0).into_owned();
+    for (j, s) in state.iter().enumerate() {
+        new_mean.axpy(*s, &gain.column(j + 1), 1.0);
+    }
+    let shift = new_mean - old.mean(state);
+    // The shift in units of the exploration that sampled it: N(0, I / mu) for random weights.
+    let whitened = old
+        .covariance()
+        .clone()
+        .cholesky()?
+        .l()
+        .solve_lower_triangular(&shift)?;
+    let path = path * (1.0 - c) + whitened * (c * (2.0 - c) * mu).sqrt();
+    let log_sigma = c / damping * (path.norm() / chi - 1.0);
+    Some((path, (2.0 * log_sigma).exp()))
+}
+
+/// `covariance`, widened if needed so that its entropy is at most `bound` nats below `old`'s.
+/// `None` if either is not positive definite.
+fn bound_entropy_loss(
+    old: &DMatrix<f64>,
+    covariance: DMatrix<f64>,
+    bound: f64,
+) -> Option<DMatrix<f64>> {
+    let half_log_det = |m: &DMatrix<f64>| -> Option<f64> {
+        Some(m.clone().cholesky()?.l().diagonal().map(f64::ln).sum())
+    };
+    let loss = half_log_det(old)? - half_log_det(&covariance)?;
+    if loss <= bound {
+        return Some(covariance);
+    }
+    let d = covariance.nrows() as f64;
+    Some(covariance * (2.0 * (loss - bound) / d).exp())
 }
 
 /// Converts a regression on [1; standardised state] into the gain W of omega = W [1; s].

@@ -10,7 +10,8 @@
 //! ```
 //! use learner::{EpisodeSample, Hireps, HirepsConfig, InitialPolicy, ProblemShape};
 //! let shape = ProblemShape { steps: 2, state_dim: 1, omega_dim: 1 };
-//! let init = InitialPolicy { mean: vec![0.0], std: vec![1.0], option_spread: 1.0 };
+//! let init = InitialPolicy { mean: vec![0.0], std: vec![1.0], option_spread: 1.0,
+//!     covariance: None };
 //! let config = HirepsConfig { episodes_per_iteration: 10, ..HirepsConfig::default() };
 //! let mut learner = Hireps::new(config, shape, &init, 7).unwrap();
 //! for _ in 0..10 {

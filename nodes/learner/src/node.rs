@@ -77,6 +77,11 @@ pub struct NodeConfig {
     /// Random offset of each option's initial mean, in units of `initial_std`.
     #[serde(default = "default_option_spread")]
     pub option_spread: f64,
+    /// The full initial covariance of omega (its length squared values, symmetric, its diagonal
+    /// `initial_std` squared), e.g. task-space exploration (`hockey exploration`); empty: the
+    /// diagonal of `initial_std` squared, one exploration per joint.
+    #[serde(default)]
+    pub initial_covariance: Vec<f64>,
     /// HiREPS hyper-parameters: the hockey preset of `params/learner.yaml` ([`hockey_preset`]),
     /// with single keys overridden by a parameter file or `-p`.
     pub hireps: HirepsConfig,
@@ -131,6 +136,8 @@ impl NodeConfig {
             mean: self.initial_mean.clone(),
             std: self.initial_std.clone(),
             option_spread: self.option_spread,
+            covariance: (!self.initial_covariance.is_empty())
+                .then(|| self.initial_covariance.clone()),
         }
     }
 

@@ -140,6 +140,7 @@ fn bad_configuration_names_the_key() {
         mean: vec![0.0; 3],
         std: vec![1.0; 3],
         option_spread: 1.0,
+        covariance: None,
     };
     let config = HirepsConfig {
         epsilon: -1.0,

@@ -51,6 +51,7 @@ fn learner_updating_every(
         mean: vec![0.3, 0.0, 0.0],
         std: vec![0.5; 3],
         option_spread: 0.0,
+        covariance: None,
     };
     Learner::new(algorithm, &config, &model, SHAPE, &initial, seed).unwrap()
 }
@@ -159,6 +160,7 @@ fn bad_model_settings_are_refused_by_name() {
     let initial = InitialPolicy {
         mean: vec![0.0; 3],
         std: vec![1.0; 3],
+        covariance: None,
         option_spread: 0.0,
     };
     for (model, key) in [

@@ -49,7 +49,7 @@ pub(super) fn run(
         }
     };
     let started = std::time::Instant::now();
-    let initial = task.initial_policy(args.position_std, args.velocity_std);
+    let initial = args.initial_policy(&mut task)?;
     let model = load_model_config(args.run.model_config.as_deref(), task.model_config())?;
     let mut learner = Learner::new(algorithm, config, &model, task.shape(), &initial, seed)?;
     // The mean policy's held-out episodes run in a world of their own (ground truth).

@@ -33,8 +33,8 @@ pub(super) fn run(
     dir: &Path,
     bar: &ProgressBar,
 ) -> Result<Vec<EpisodeRecord>> {
-    let task = HockeyTask::embedded()?;
-    let initial = task.initial_policy(args.position_std, args.velocity_std);
+    let mut task = HockeyTask::embedded()?;
+    let initial = args.initial_policy(&mut task)?;
     let depth = args.state_source == StateSource::Depth;
     let state = dir.join("state");
     let resuming = args.resume.is_some();
@@ -69,6 +69,12 @@ pub(super) fn run(
         .param("option_spread", ParamValue::Double(initial.option_spread))
         .param("checkpoint_dir", path(&state.join("learner")))
         .param_group("hireps", config)?;
+    if let Some(covariance) = &initial.covariance {
+        learner = learner.param(
+            "initial_covariance",
+            ParamValue::DoubleArray(covariance.clone()),
+        );
+    }
     if algorithm == Algorithm::ModelBased {
         let model = load_model_config(args.run.model_config.as_deref(), task.model_config())?;
         learner = learner.param_group("model", &model)?;

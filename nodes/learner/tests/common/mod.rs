@@ -29,6 +29,7 @@ pub fn toy_learner_with(config: HirepsConfig, seed: u64) -> Hireps {
         mean: vec![0.0; 3],
         std: vec![1.0; 3],
         option_spread: 1.0,
+        covariance: None,
     };
     Hireps::new(config, SHAPE, &init, seed).unwrap()
 }
