@@ -1,6 +1,11 @@
-//! The node set under the real ROS 2 stack: the `ros2` command line (ros2cli 0.36.1), rclpy
-//! 9.1.2 on rmw_fastrtps_cpp (Fast DDS, Jazzy's default RMW), `ros2 launch` and hockey_msgs
-//! built with colcon, all from `scripts/ros2-env.sh` (`target/ros2env`, `target/ros2ws`).
+//! The node set under the real ROS 2 stack: the `ros2` command line, rclpy on rmw_fastrtps_cpp
+//! (Fast DDS, Jazzy's default RMW), `ros2 launch` and hockey_msgs built with colcon, all from
+//! `scripts/ros2-env.sh`. `HOCKEY_ROS2` picks the environment: `jazzy` (the default: ROS 2 Jazzy
+//! Jalisco's own wheels, rclpy 7.1.6 on Fast DDS 2.14.5, ros2cli 0.32.2, launch 3.4.3,
+//! launch_ros 0.26.6), `kilted` (the 2025 wheels, rclpy 9.1.2 on Fast DDS 3.2.3, ros2cli
+//! 0.36.1, launch 3.7.1, launch_ros 0.28.0) or `installed` (a sourced ROS 2 installation);
+//! `scripts/test.sh` runs the suite on Jazzy and on Kilted, or on the installation where there
+//! is one.
 //!
 //! - (a) beside `hockey train`: every command of the README's "Running beside ROS 2 Jazzy
 //!   tools": node list/info, topic list/echo/hz/info, param list/get/set/describe/dump (every
@@ -14,7 +19,7 @@
 //!
 //! (a)-(c) open DDS participants, so they are `#[ignore]`d and refuse to run outside a
 //! loopback-only network namespace; `scripts/test.sh` runs them there. Logs:
-//! `target/interop/ros2-<test>/`.
+//! `target/interop/ros2-<environment>-<test>/`.
 
 use std::collections::BTreeMap;
 use std::io::Read as _;
@@ -172,56 +177,71 @@ impl Drop for Running {
     }
 }
 
-/// The ROS 2 user environment of `scripts/ros2-env.sh`, in one DDS domain, with a ROS home of
-/// its own (logs, the executor's safety stop latch).
+/// Which ROS 2 user environment of `scripts/ros2-env.sh` the suite runs on: `HOCKEY_ROS2`
+/// (`jazzy`, the default; `kilted`; `installed`, a sourced ROS 2 installation).
+fn ros2_env_name() -> String {
+    std::env::var("HOCKEY_ROS2").unwrap_or_else(|_| "jazzy".into())
+}
+
+/// The ROS 2 user environment of `scripts/ros2-env.sh` (`ros2_env_name`), in one DDS domain,
+/// with a ROS home of its own (logs, the executor's safety stop latch).
 struct Ros2 {
     env: Vec<(String, String)>,
-    venv: PathBuf,
+    /// `ros2` and `python3` of that environment.
+    ros2: PathBuf,
+    python: PathBuf,
     domain: u16,
     ros_home: PathBuf,
 }
 
 impl Ros2 {
     fn new(domain: u16, dir: &Path) -> Self {
-        let venv = root().join("target/ros2env");
-        let setup = root().join("target/ros2ws/install/setup.sh");
-        for path in [&venv.join("bin/ros2"), &setup] {
-            assert!(
-                path.exists(),
-                "{} missing: run scripts/ros2-env.sh (with the network, outside the namespace)",
-                path.display()
-            );
-        }
-        // What a user's shell has after sourcing the workspace (AMENT_PREFIX_PATH, PYTHONPATH,
-        // LD_LIBRARY_PATH).
+        let name = ros2_env_name();
+        let env_file = root().join(format!("target/ros2ws-{name}/env.sh"));
+        assert!(
+            env_file.exists(),
+            "{} missing: run scripts/ros2-env.sh {name} (with the network, outside the namespace)",
+            env_file.display()
+        );
+        // What a user's shell has after sourcing the environment (PATH, AMENT_PREFIX_PATH,
+        // PYTHONPATH, LD_LIBRARY_PATH), and the `ros2` and `python3` it finds. For `installed`,
+        // the ROS 2 installation is already sourced in the caller's environment.
         let out = Command::new("sh")
             .args([
                 "-c",
-                r#"export AMENT_PREFIX_PATH="$1"; . "$2" && env -0"#,
+                r#". "$1" >/dev/null && printf '%s\0%s\0' "$(command -v ros2)" "$(command -v python3)" && env -0"#,
                 "sh",
             ])
-            .arg(&venv)
-            .arg(&setup)
+            .arg(&env_file)
             .output()
             .expect("sh");
-        assert!(out.status.success(), "sourcing {}", setup.display());
-        let mut env: Vec<(String, String)> = String::from_utf8_lossy(&out.stdout)
-            .split('\0')
+        assert!(
+            out.status.success(),
+            "sourcing {}: {}",
+            env_file.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8_lossy(&out.stdout);
+        let mut fields = text.split('\0');
+        let mut program = |what: &str| {
+            let path = PathBuf::from(fields.next().unwrap_or_default());
+            assert!(path.is_absolute(), "no {what} in {}", env_file.display());
+            path
+        };
+        let ros2 = program("ros2");
+        let python = program("python3");
+        let mut env: Vec<(String, String)> = fields
             .filter_map(|kv| kv.split_once('='))
             .map(|(k, v)| (k.to_owned(), v.to_owned()))
             .collect();
-        let path = std::env::var("PATH").unwrap_or_default();
-        env.push((
-            "PATH".into(),
-            format!("{}:{path}", venv.join("bin").display()),
-        ));
         env.push(("PYTHONUNBUFFERED".into(), "1".into()));
         env.push(("RMW_IMPLEMENTATION".into(), "rmw_fastrtps_cpp".into()));
         let ros_home = dir.join("ros_home");
         std::fs::create_dir_all(&ros_home).expect("ROS_HOME");
         Self {
             env,
-            venv,
+            ros2,
+            python,
             domain,
             ros_home,
         }
@@ -240,7 +260,7 @@ impl Ros2 {
 
     /// `ros2 ARGS...`, stopped after `limit`.
     fn ros2(&self, args: &[&str], limit: Duration) -> Ran {
-        let mut command = self.command(&self.venv.join("bin/ros2"));
+        let mut command = self.command(&self.ros2);
         command.args(args);
         run(command, limit)
     }
@@ -252,7 +272,7 @@ impl Ros2 {
 
     /// `tests/ros2/peer.py ARGS...` as a command.
     fn peer_command(&self, args: &[&str]) -> Command {
-        let mut command = self.command(&self.venv.join("bin/python3"));
+        let mut command = self.command(&self.python);
         command.arg(root().join("tests/ros2/peer.py")).args(args);
         command
     }
@@ -266,7 +286,7 @@ impl Ros2 {
 /// its log directory and makes its ROS 2 environment in `domain`.
 fn setup(name: &str, domain: u16) -> (PathBuf, Ros2) {
     ros_common::assert_loopback_only_network();
-    let dir = log_dir(&format!("ros2-{name}"));
+    let dir = log_dir(&format!("ros2-{}-{name}", ros2_env_name()));
     for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
         let path = entry.path();
         let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
@@ -615,8 +635,13 @@ fn a_the_command_line_beside_hockey_train() {
         }
     }
 
-    // ros2 topic hz /clock: a rate, no refusal.
-    let hz = ros2.ros2(&["topic", "hz", "/clock"], Duration::from_secs(6));
+    // ros2 topic hz /clock: a rate, no refusal. Jazzy's prints its first rate a second after
+    // the first message, Kilted's at once; both are stopped when it is there.
+    let mut hz = ros2.command(&ros2.ros2);
+    hz.args(["topic", "hz", "/clock"]);
+    let hz = run_until(hz, Duration::from_secs(30), |out| {
+        out.contains("average rate:")
+    });
     assert!(
         hz.stdout.contains("average rate:"),
         "ros2 topic hz /clock:\n{}\n{}",
@@ -1041,7 +1066,7 @@ fn c_ros2_launch_runs_the_set_quietly() {
         .parent()
         .expect("bin dir")
         .to_owned();
-    let mut command = ros2.command(&ros2.venv.join("bin/ros2"));
+    let mut command = ros2.command(&ros2.ros2);
     command.args([
         "launch",
         "scripts/hockey_sim.launch.xml",

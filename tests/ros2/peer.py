@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""Foreign parts of the hockey node set in rclpy (rmw_fastrtps_cpp, the ROS 2 wheels of
-scripts/ros2-env.sh), for tests/ros2_cli.rs. Needs hockey_msgs built with colcon on the path
-(target/ros2ws/install/setup.sh).
+"""Foreign parts of the hockey node set in rclpy (rmw_fastrtps_cpp, a ROS 2 environment of
+scripts/ros2-env.sh: Jazzy's or Kilted's wheels, or an installed ROS 2), for tests/ros2_cli.rs.
+Needs hockey_msgs built with colcon on the path (target/ros2ws-<environment>/env.sh).
 
   arm --limits FILE              a stand-in for ros2_control's joint_trajectory_controller: subscribes
                                  /joint_trajectory_controller/joint_trajectory with the controller's
