@@ -119,6 +119,8 @@ fn run_node(args: NodeArgs) -> std::process::ExitCode {
         NodeName::Learner => node!(learner),
         NodeName::PuckTracker => node!(puck_tracker),
         NodeName::EpisodeManager => node!(episode_manager),
+        NodeName::StatePublisher => node!(state_publisher),
+        NodeName::GameMarkers => node!(game_markers),
     }
 }
 

@@ -1,4 +1,5 @@
-//! `hockey train` over DDS: the five nodes as child processes of this executable
+//! `hockey train` over DDS: the five nodes of the episode loop and the two that show it
+//! (`state_publisher`, `game_markers`) as child processes of this executable
 //! (`hockey node <name> --ros-args ...`), configured on the embedded defaults, watched and
 //! restarted if they die (`respawn`), with the run's results read back over DDS.
 //!
@@ -41,6 +42,10 @@ pub enum NodeName {
     PuckTracker,
     /// The three strikes of an episode and their rewards (`episode_manager`).
     EpisodeManager,
+    /// The robot for RViz: `/robot_description`, `/tf`, `/tf_static` (`state_publisher`).
+    StatePublisher,
+    /// The game for RViz: zones, pucks, path and score as markers (`game_markers`).
+    GameMarkers,
 }
 
 impl NodeName {
@@ -52,6 +57,8 @@ impl NodeName {
             NodeName::Learner => "learner",
             NodeName::PuckTracker => "puck_tracker",
             NodeName::EpisodeManager => "episode_manager",
+            NodeName::StatePublisher => "state_publisher",
+            NodeName::GameMarkers => "game_markers",
         }
     }
 }
@@ -63,13 +70,17 @@ impl std::fmt::Display for NodeName {
 }
 
 /// The nodes of the set, in start order (the simulator serves the reset the manager waits for;
-/// the manager starts last and ends the run).
-pub const NODES: [NodeName; 5] = [
+/// the manager ends the run), then the two that only show it, which nothing waits for (the
+/// state publisher's and the markers' first messages do not depend on when they start: the
+/// simulator repeats its resting state, the results are transient local).
+pub const NODES: [NodeName; 7] = [
     NodeName::Simulator,
     NodeName::DmpExecutor,
     NodeName::Learner,
     NodeName::PuckTracker,
     NodeName::EpisodeManager,
+    NodeName::StatePublisher,
+    NodeName::GameMarkers,
 ];
 
 /// How one node is started: its parameters and remappings, typed; [`NodeLaunch::ros_args`]

@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""The rclpy peer of tests/visualization.rs: what RViz reads from a running node set, with a ROS 2
+distribution's own rclpy and message packages (tf2_msgs, visualization_msgs), over DDS.
+
+usage: visualization_peer.py SECONDS
+
+Subscribes /joint_states and /tf (rclpy's default QoS, depth 100, as tf2's listener),
+/tf_static (reliable, transient local, as tf2's static listener) and /game_markers/markers,
+until it has 50 joint states with the /tf message of their stamp, the static transforms and
+MarkerArrays that show the results of 12 episodes (or SECONDS pass); then, as a late joiner,
+subscribes /robot_description (reliable, transient local, as RViz's RobotModel display) and
+waits for the description. Prints JSON: the stick's pose in world composed from the received
+transforms (tests/tf_tree.py), the static edges, the description and the MarkerArrays.
+"""
+
+import json
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import MarkerArray
+
+from tf_tree import edge, marker_json, stamp_ns, stick_samples
+
+LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     reliability=ReliabilityPolicy.RELIABLE)
+
+
+def main() -> int:
+    seconds = float(sys.argv[1])
+    rclpy.init()
+    node = Node('visualization_peer')
+    joint_states, dynamic, statics, static_list, markers, description = [], {}, {}, [], [], []
+
+    def on_joint_state(message):
+        joint_states.append((stamp_ns(message.header.stamp), list(message.name),
+                             [float(p) for p in message.position]))
+
+    def on_tf(message):
+        for transform in message.transforms:
+            dynamic.setdefault(stamp_ns(transform.header.stamp), {})[
+                transform.child_frame_id] = edge(transform)
+
+    def on_tf_static(message):
+        for transform in message.transforms:
+            statics[transform.child_frame_id] = edge(transform)
+            parent, t, q = edge(transform)
+            static_list.append({'parent': parent, 'child': transform.child_frame_id,
+                                't': t.tolist(), 'q': q.tolist()})
+
+    def on_markers(message):
+        shown = [marker_json(m) for m in message.markers]
+        if any(m['ns'] == 'status' and len(m['text'].splitlines()) > 1 for m in shown):
+            markers.append({'markers': shown})
+
+    subscriptions = [
+        node.create_subscription(JointState, '/joint_states', on_joint_state, 100),
+        node.create_subscription(TFMessage, '/tf', on_tf, 100),
+        node.create_subscription(TFMessage, '/tf_static', on_tf_static, LATCHED),
+        node.create_subscription(MarkerArray, '/game_markers/markers', on_markers, 10),
+    ]
+    deadline = time.monotonic() + seconds
+
+    def enough():
+        matched, _ = stick_samples(joint_states, dynamic, statics, limit=1)
+        results = {m['text'].splitlines()[1] for array in markers for m in array['markers']
+                   if m['ns'] == 'status'}
+        return len(matched) >= 50 and statics and len(results) >= 12
+
+    while time.monotonic() < deadline and not enough():
+        rclpy.spin_once(node, timeout_sec=0.05)
+    # The late joiner: the description was published long before this subscription.
+    late = time.monotonic()
+    subscriptions.append(node.create_subscription(
+        String, '/robot_description', lambda m: description.append(m.data), LATCHED))
+    while time.monotonic() < deadline and not description:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    matched, stick = stick_samples(joint_states, dynamic, statics)
+    print(json.dumps({
+        'joint_states': len(joint_states),
+        'joint_states_with_tf': len(matched),
+        'stick': stick,
+        'tf_static': static_list,
+        'robot_description': description[0] if description else None,
+        'description_after_s': round(time.monotonic() - late, 3),
+        'markers': markers[-600:],
+    }))
+    del subscriptions
+    node.destroy_node()
+    rclpy.shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
