@@ -263,6 +263,20 @@ fn every_params_file_parses() {
                         Some(episode_manager::node::DEFAULT_PARAMS),
                     );
                 }
+                "/state_publisher" => {
+                    node_config::<state_publisher::NodeConfig>(
+                        &file,
+                        "/state_publisher",
+                        Some(state_publisher::ros::PARAMS_YAML),
+                    );
+                }
+                "/game_markers" => {
+                    node_config::<game_markers::NodeConfig>(
+                        &file,
+                        "/game_markers",
+                        Some(game_markers::ros::PARAMS_YAML),
+                    );
+                }
                 other => panic!("params/{name}: section {other} belongs to no node"),
             }
         }
