@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# The README's learning results, reproduced: every learner and CMA-ES (pycma through
-# `hockey evaluate`, scripts/cmaes.py) at the same budgets, in one table per setting:
+# The README's learning results, reproduced: every learner, CMA-ES (pycma) and NGOpt (nevergrad)
+# through `hockey evaluate` (scripts/peers.py) at the same budgets, in one table per setting:
 #   random start: seeds 0-9, 1500 episodes  ->  runs/compare/random/table.md
 #   fixed start:  seeds 0-4,  300 episodes  ->  runs/compare/fixed/table.md
+#   the real-robot preset, fixed start, seeds 0-9 and 10-19, 300 episodes, with the paper's
+#   settings and both peers beside it  ->  runs/compare/real-robot/targets.md
 # usage: scripts/compare.sh [SEEDS_RANDOM [SEEDS_FIXED]]   (about 40 min on 2 idle cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,15 +12,15 @@ seeds_random=${1:-10}
 seeds_fixed=${2:-5}
 cargo build --release -p hockey
 hockey=$PWD/target/release/hockey
-# pycma in a virtual environment of its own (needs the network the first time).
-env_dir=target/cmaenv
+# pycma and nevergrad in a virtual environment of their own (needs the network the first time).
+env_dir=target/peersenv
 if [ ! -x "$env_dir/bin/python" ]; then
   python3 -m venv "$env_dir"
-  "$env_dir/bin/pip" install --quiet cma==4.6.0 numpy
+  "$env_dir/bin/pip" install --quiet cma==4.6.0 nevergrad==1.0.12 numpy
 fi
 run() { # setting episodes seeds
   local out=runs/compare/$1
-  "$env_dir/bin/python" scripts/cmaes.py --hockey "$hockey" --out "$out/cma-es" \
+  "$env_dir/bin/python" scripts/peers.py --optimizer cma-es --hockey "$hockey" --out "$out/cma-es" \
     --seeds "$3" --episodes "$2" --target-start "$1"
   "$hockey" train --in-process --compare --seeds "$3" --episodes "$2" --target-start "$1" \
     --peer "$out/cma-es/budgets.csv" --out "$out"
@@ -35,3 +37,24 @@ JSON
 "$hockey" train --in-process --compare --seeds "$seeds_fixed" --episodes 300 --target-start fixed \
   --algorithms time-indexed,model-based \
   --learner-config runs/compare/fixed-short-batches/learner.json --out runs/compare/fixed-short-batches
+# The real-robot preset (params/real_robot.yaml's learner section) beside the paper's settings
+# with short batches, the paper's preset, episodic, and both peers (episodes 251-300: --tail 50).
+out=runs/compare/real-robot
+for first in 0 10; do
+  "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 --target-start fixed \
+    --algorithms time-indexed --preset real-robot --out "$out/preset-$first"
+  "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 --target-start fixed \
+    --algorithms time-indexed,episodic --out "$out/paper-$first"
+  "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 --target-start fixed \
+    --algorithms time-indexed --learner-config runs/compare/fixed-short-batches/learner.json \
+    --out "$out/paper-short-batches-$first"
+  for optimizer in cma-es ngopt; do
+    "$env_dir/bin/python" scripts/peers.py --optimizer "$optimizer" --hockey "$hockey" \
+      --out "$out/$optimizer-$first" --first-seed "$first" --seeds 10 --episodes 300 \
+      --target-start fixed --tail 50
+  done
+done
+for dir in "$out"/*-0 "$out"/*-10; do
+  echo "## $(basename "$dir")"
+  python3 scripts/targets.py "$dir" --setting fixed
+done | tee "$out/targets.md"

@@ -32,26 +32,41 @@ pub const SENSITIVITY_STEP: f64 = 1e-3;
 pub struct TaskSpaceStd {
     /// Task-space exploration: the blade's position where it passes the puck, m (x, y, z, or
     /// one for all).
-    #[arg(long = "blade-position-std", value_delimiter = ',', default_values_t = [0.01])]
+    #[arg(long = "blade-position-std", value_delimiter = ',', default_values_t = [0.01, 0.01, 0.002])]
     pub position_m: Vec<f64>,
     /// Task-space exploration: the blade's orientation, rad (about x, y, z, or one for all).
-    #[arg(long = "blade-orientation-std", value_delimiter = ',', default_values_t = [0.02])]
+    #[arg(long = "blade-orientation-std", value_delimiter = ',', default_values_t = [0.01])]
     pub orientation_rad: Vec<f64>,
     /// Task-space exploration: the blade's velocity, m/s (x, y, z, or one for all).
-    #[arg(long = "blade-velocity-std", value_delimiter = ',', default_values_t = [0.1])]
+    #[arg(long = "blade-velocity-std", value_delimiter = ',', default_values_t = [0.03, 0.05, 0.02])]
     pub velocity_m_per_s: Vec<f64>,
     /// Task-space exploration: the blade's angular velocity, rad/s (about x, y, z, or one for
     /// all).
     #[arg(
         long = "blade-angular-velocity-std",
         value_delimiter = ',',
-        default_values_t = [0.2]
+        default_values_t = [0.05]
     )]
     pub angular_velocity_rad_per_s: Vec<f64>,
     /// Task-space exploration: the directions of omega that do not move the blade as it passes,
     /// in units of the per-joint exploration.
-    #[arg(long = "null-space-std", default_value_t = 0.1)]
+    #[arg(long = "null-space-std", default_value_t = 0.05)]
     pub null_space: f64,
+}
+
+impl Default for TaskSpaceStd {
+    /// The flags' defaults, chosen on seeds 0-9 (README, "Exploration"): each axis alone costs
+    /// the demonstration's strike at most a few hundredths of reward, where the per-joint
+    /// exploration moves the blade 6 cm along and 3 cm up or down.
+    fn default() -> Self {
+        Self {
+            position_m: vec![0.01, 0.01, 0.002],
+            orientation_rad: vec![0.01],
+            velocity_m_per_s: vec![0.03, 0.05, 0.02],
+            angular_velocity_rad_per_s: vec![0.05],
+            null_space: 0.05,
+        }
+    }
 }
 
 impl TaskSpaceStd {
@@ -292,6 +307,17 @@ mod tests {
         // Positive definite: the null space explores too.
         assert!(covariance.clone().cholesky().is_some());
         assert_eq!(covariance, covariance.transpose());
+    }
+
+    #[test]
+    fn the_flags_default_to_the_default() {
+        #[derive(clap::Parser)]
+        struct Flags {
+            #[command(flatten)]
+            std: TaskSpaceStd,
+        }
+        let parsed = <Flags as clap::Parser>::parse_from(["hockey"]);
+        assert_eq!(parsed.std, TaskSpaceStd::default());
     }
 
     #[test]

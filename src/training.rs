@@ -251,7 +251,7 @@ pub struct BudgetRow {
 }
 
 /// Reads the rows of a `budgets.csv` (`label,seed,budget,exploring_reward,mean_policy_reward`),
-/// e.g. a peer optimiser's written by `scripts/cmaes.py`, as summaries (rewards only at the
+/// e.g. a peer optimiser's written by `scripts/peers.py`, as summaries (rewards only at the
 /// budgets: enough for the tables, not for the curves).
 pub fn read_budget_rows(path: &Path) -> Result<Vec<BudgetRow>> {
     let text =

@@ -57,19 +57,18 @@ fn csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 fn same_episodes_over_dds_and_in_process(domain: u16, algorithm: &str, episodes: &str) {
+    same_run_over_dds_and_in_process(domain, algorithm, &["--algorithm", algorithm], episodes);
+}
+
+/// [`same_episodes_over_dds_and_in_process`] for the `hockey train` flags `flags`; `label` names
+/// the runs' directories.
+fn same_run_over_dds_and_in_process(domain: u16, label: &str, flags: &[&str], episodes: &str) {
     ros_common::assert_loopback_only_network();
     let (local, remote) = (
-        tempdir(&format!("{algorithm}-local")),
-        tempdir(&format!("{algorithm}-dds")),
+        tempdir(&format!("{label}-local")),
+        tempdir(&format!("{label}-dds")),
     );
-    let common = [
-        "--algorithm",
-        algorithm,
-        "--seed",
-        "4",
-        "--episodes",
-        episodes,
-    ];
+    let common = [flags, &["--seed", "4", "--episodes", episodes]].concat();
     let local_out = local.to_str().unwrap();
     let remote_out = remote.to_str().unwrap();
     train(
@@ -120,6 +119,16 @@ fn episodic_over_dds_equals_in_process() {
 #[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
 fn model_based_over_dds_equals_in_process() {
     same_episodes_over_dds_and_in_process(65, "model-based", "120");
+}
+
+/// The real-robot preset over DDS: its task-space covariance reaches the learner node as the
+/// initial_covariance parameter and its step-size adaptation through the hireps group; the
+/// episodes and updates are those of the in-process run (four updates of ten episodes).
+#[test]
+#[ignore = "opens DDS participants: run by scripts/test.sh in a loopback-only namespace"]
+fn real_robot_preset_over_dds_equals_in_process() {
+    let flags = ["--preset", "real-robot", "--target-start", "fixed"];
+    same_run_over_dds_and_in_process(66, "real-robot", &flags, "40");
 }
 
 /// The interpreter of scripts/python-env.sh (rosbags installed).

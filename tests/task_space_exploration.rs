@@ -17,13 +17,7 @@ const STRIKES: usize = 400;
 
 #[test]
 fn sampled_strikes_move_the_blade_by_the_stated_std() {
-    let std = TaskSpaceStd {
-        position_m: vec![0.01, 0.01, 0.002],
-        orientation_rad: vec![0.01],
-        velocity_m_per_s: vec![0.03, 0.05, 0.02],
-        angular_velocity_rad_per_s: vec![0.05],
-        null_space: 0.05,
-    };
+    let std = TaskSpaceStd::default();
     let mut task = HockeyTask::embedded().unwrap();
     let policy = task.task_space_initial_policy(&std, 0.05, 0.25).unwrap();
     let covariance = policy.covariance_matrix().unwrap();
@@ -100,4 +94,34 @@ fn the_paper_faithful_exploration_stays_per_joint() {
     assert_eq!(policy.covariance, None);
     assert_eq!(policy.std[..7], [0.05; 7]);
     assert_eq!(policy.std[7..], [0.25; 7]);
+}
+
+/// params/real_robot.yaml's learner section holds what `hockey exploration --params` prints for
+/// this repository's URDF and demonstration, and the real-robot preset's update settings.
+#[test]
+fn the_real_robot_preset_holds_the_task_space_exploration_it_states() {
+    use ros_common::{NodeParams, ParamFile};
+    let defaults = ParamFile::parse("embedded", learner::node::DEFAULT_PARAMS).unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/params/real_robot.yaml");
+    let file = ParamFile::parse(path, &std::fs::read_to_string(path).unwrap()).unwrap();
+    let config: learner::node::NodeConfig = NodeParams::resolve("/learner", &[defaults, file], &[])
+        .deserialize()
+        .unwrap();
+    let mut task = HockeyTask::embedded().unwrap();
+    let expected = task
+        .task_space_initial_policy(&TaskSpaceStd::default(), 0.05, 0.25)
+        .unwrap();
+    let stored = config.initial_policy();
+    assert_eq!(stored.mean, expected.mean);
+    let (stored, expected) = (
+        stored.covariance_matrix().unwrap(),
+        expected.covariance_matrix().unwrap(),
+    );
+    let error = (&stored - &expected).abs().max() / expected.abs().max();
+    assert!(error < 1e-12, "stale initial_covariance: relative error {error:e}");
+    assert_eq!(config.hireps.episodes_per_iteration, 10);
+    assert_eq!(config.hireps.reuse_iterations, 5);
+    assert!(config.hireps.step_size_adaptation);
+    // The rest of the preset is the embedded one.
+    assert_eq!(config.hireps.epsilon, learner::node::hockey_preset().unwrap().epsilon);
 }

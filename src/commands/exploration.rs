@@ -45,12 +45,17 @@ pub fn run(args: &ExplorationArgs) -> Result<()> {
         task.task_space_initial_policy(&args.task_space, args.position_std, args.velocity_std)?;
     let covariance = policy.covariance_matrix()?;
     if args.params {
-        let list = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:.9e}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+        // Shortest round-trip form, with a mantissa point so that every YAML reads a float.
+        let float = |x: &f64| {
+            let text = format!("{x:e}");
+            match text.split_once('e') {
+                Some((mantissa, exponent)) if !mantissa.contains('.') => {
+                    format!("{mantissa}.0e{exponent}")
+                }
+                _ => text,
+            }
         };
+        let list = |v: &[f64]| v.iter().map(float).collect::<Vec<_>>().join(", ");
         println!(
             "# hockey exploration --position-std {} --velocity-std {} {} --params",
             args.position_std,
@@ -59,7 +64,15 @@ pub fn run(args: &ExplorationArgs) -> Result<()> {
         );
         println!("learner:\n  ros__parameters:");
         println!("    initial_std: [{}]", list(&policy.std));
-        println!("    initial_covariance: [{}]", list(covariance.as_slice()));
+        // One row of the (symmetric) matrix per line.
+        let rows: Vec<String> = covariance
+            .row_iter()
+            .map(|row| list(&row.iter().copied().collect::<Vec<_>>()))
+            .collect();
+        println!(
+            "    initial_covariance: [\n      {}]",
+            rows.join(",\n      ")
+        );
         return Ok(());
     }
     let step: Vec<f64> = per_joint.std.iter().map(|s| s * SENSITIVITY_STEP).collect();

@@ -40,7 +40,7 @@ pub struct RunArgs {
     /// are those of a sequential run.
     #[arg(long)]
     pub jobs: Option<usize>,
-    /// With --compare: a peer optimiser's budgets.csv (e.g. scripts/cmaes.py's) to put in the
+    /// With --compare: a peer optimiser's budgets.csv (e.g. scripts/peers.py's) to put in the
     /// same tables.
     #[arg(long)]
     pub peer: Option<PathBuf>,

@@ -57,6 +57,12 @@ pub struct TrainArgs {
     /// Initial exploration of the goal velocities (rad/s, per joint).
     #[arg(long, default_value_t = 0.25)]
     pub velocity_std: f64,
+    /// A named learner setting: `paper` (the embedded params/learner.yaml preset and the
+    /// exploration flags below) or `real-robot` (the learner section of params/real_robot.yaml:
+    /// its update settings and task-space exploration, for 300 episodes from a fixed start;
+    /// --learner-config and --exploration are then refused).
+    #[arg(long, value_enum, default_value = "paper")]
+    pub preset: Preset,
     /// How the initial exploration is given: per joint (--position-std, --velocity-std: the
     /// paper's) or on the blade where it passes the puck (--blade-*-std, --null-space-std; the
     /// per-joint values are then the metric of omega).
@@ -82,6 +88,15 @@ impl TrainArgs {
     }
 }
 
+/// A named learner setting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// The paper-faithful hockey preset (params/learner.yaml) with the exploration flags.
+    Paper,
+    /// The learner section of params/real_robot.yaml over it.
+    RealRobot,
+}
+
 /// How the initial exploration is given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Exploration {
@@ -93,8 +108,11 @@ pub enum Exploration {
 }
 
 impl TrainArgs {
-    /// Where learning starts, as the exploration flags say.
+    /// Where learning starts, as the preset and the exploration flags say.
     fn initial_policy(&self, task: &mut HockeyTask) -> Result<InitialPolicy> {
+        if self.preset == Preset::RealRobot {
+            return Ok(learner::node::NodeConfig::real_robot()?.initial_policy());
+        }
         match self.exploration {
             Exploration::PerJoint => Ok(task.initial_policy(self.position_std, self.velocity_std)),
             Exploration::TaskSpace => task
@@ -154,10 +172,20 @@ fn train_run(args: &TrainArgs) -> Result<()> {
     if args.episodes == 0 {
         bail!("--episodes must be at least 1");
     }
-    let config = load_learner_config(
-        args.run.learner_config.as_deref(),
-        learner::node::hockey_preset()?,
-    )?;
+    let config = match args.preset {
+        Preset::Paper => load_learner_config(
+            args.run.learner_config.as_deref(),
+            learner::node::hockey_preset()?,
+        )?,
+        Preset::RealRobot => {
+            if args.run.learner_config.is_some() || args.exploration != Exploration::PerJoint {
+                bail!(
+                    "--preset real-robot sets the learner and its exploration: drop --learner-config and --exploration"
+                );
+            }
+            learner::node::NodeConfig::real_robot()?.hireps
+        }
+    };
     run_or_compare(
         &args.run,
         &args.out,

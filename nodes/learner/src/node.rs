@@ -40,6 +40,10 @@ use crate::{
 pub const DEFAULT_PARAMS: &str = include_str!("../../../params/learner.yaml");
 /// Its label in messages.
 pub const DEFAULT_PARAMS_LABEL: &str = "embedded params/learner.yaml";
+/// The real-robot parameter file (`params/real_robot.yaml`), whose learner section is the
+/// real-robot preset ([`NodeConfig::real_robot`]), compiled in so that `hockey train --preset
+/// real-robot` runs it from anywhere.
+pub const REAL_ROBOT_PARAMS: &str = include_str!("../../../params/real_robot.yaml");
 /// The node's name (its section in the parameter files).
 pub const NODE_NAME: &str = "learner";
 /// The checkpoint's file name inside `checkpoint_dir`.
@@ -119,6 +123,16 @@ impl NodeConfig {
             ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &[file], &[])
                 .deserialize()?,
         )
+    }
+
+    /// The real-robot preset: the embedded defaults with the learner section of
+    /// `params/real_robot.yaml` over them, as the node reads them when started with that file.
+    pub fn real_robot() -> Result<Self, NodeError> {
+        let files = [
+            ros_config::ParamFile::parse(DEFAULT_PARAMS_LABEL, DEFAULT_PARAMS)?,
+            ros_config::ParamFile::parse("embedded params/real_robot.yaml", REAL_ROBOT_PARAMS)?,
+        ];
+        Ok(ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &files, &[]).deserialize()?)
     }
 
     /// K, the state and the omega dimensions.
