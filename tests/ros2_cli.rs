@@ -1098,10 +1098,16 @@ fn c_ros2_launch_runs_the_set_quietly() {
         loud.join("\n")
     );
     let info = screen.lines().filter(|l| l.contains("[INFO]")).count();
-    // A line per episode, and a few per node at start and stop (launch's own included).
+    // A line per episode, and a few per process at start and stop (launch's own included):
+    // the node set and whatever else the launch file starts (the nodes for RViz).
+    let processes = screen
+        .lines()
+        .filter(|l| l.contains("]: process started with pid"))
+        .count();
+    assert!(processes >= NODES.len(), "{processes} processes:\n{screen}");
     assert!(
-        info <= episodes + 8 * NODES.len(),
-        "{info} INFO lines for {episodes} episodes:\n{screen}"
+        info <= episodes + 8 * processes,
+        "{info} INFO lines for {episodes} episodes and {processes} processes:\n{screen}"
     );
 }
 
