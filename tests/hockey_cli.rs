@@ -176,6 +176,9 @@ fn in_process_training_writes_its_files_and_repeats_bitwise() {
     for file in ["updates.csv", "learning-curve.svg", "episodes-top-down.svg"] {
         assert!(a.join(file).is_file(), "{file}");
     }
+    // The picture refreshed at every update: the one update of 60 episodes came at episode 49.
+    let latest = std::fs::read_to_string(a.join("latest-episode-top-down.svg")).unwrap();
+    assert!(latest.contains("episode 49:"), "{}", &latest[..latest.len().min(400)]);
 }
 
 #[test]

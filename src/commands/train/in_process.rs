@@ -15,7 +15,11 @@ use crate::hockey::{HockeyTask, StateSource};
 use crate::report::{self, StrikePaths};
 use crate::training::{self, RunSummary};
 
-/// Trains hockey in process; the first, middle and last episodes get their puck paths drawn.
+/// The picture of the latest update's episode, refreshed while training runs.
+pub const LATEST_PICTURE: &str = "latest-episode-top-down.svg";
+
+/// Trains hockey in process; the first, middle and last episodes get their puck paths drawn, and
+/// the episode of every update is drawn to [`LATEST_PICTURE`] as it happens.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn run(
     args: &TrainArgs,
@@ -34,19 +38,32 @@ pub(super) fn run(
     }
     let picked = [0, episodes / 2, episodes.saturating_sub(1)];
     let mut pictures: Vec<(String, Vec<StrikePaths>)> = Vec::new();
-    let mut keep = |inner: &HockeyTask, r: &EpisodeRecord| {
-        if picked.contains(&r.episode) {
+    std::fs::create_dir_all(dir)?;
+    let latest = dir.join(LATEST_PICTURE);
+    let mut keep = |inner: &HockeyTask, r: &EpisodeRecord| -> Result<()> {
+        let picture = || {
             let title = format!(
                 "episode {}: reward {:.2} (zone {})",
                 r.episode,
                 r.sample.total_reward(),
                 r.sample.final_reward
             );
-            pictures.push((
+            (
                 title,
                 inner.strikes().iter().map(|s| s.paths.clone()).collect(),
-            ));
+            )
+        };
+        if picked.contains(&r.episode) {
+            pictures.push(picture());
         }
+        // After every update, the episode that triggered it, for a user watching a long run;
+        // written beside and renamed, so that a viewer never opens half a file.
+        if r.update.is_some() {
+            let partial = latest.with_extension("svg.partial");
+            report::plot_episodes_top_down(&partial, &inner.zones(), &[picture()])?;
+            std::fs::rename(&partial, &latest)?;
+        }
+        Ok(())
     };
     let started = std::time::Instant::now();
     let initial = args.initial_policy(&mut task)?;
@@ -63,7 +80,14 @@ pub(super) fn run(
         seed,
         episodes,
         bar,
-        |t, r| keep(t, r),
+        |t, r| {
+            if let Err(e) = keep(t, r) {
+                eprintln!(
+                    "could not write {}: {e:#}",
+                    dir.join(LATEST_PICTURE).display()
+                );
+            }
+        },
     )?;
     let (zones, physics) = (task.zones(), task.physics_time());
     let total = started.elapsed().as_secs_f64();
