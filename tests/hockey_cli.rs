@@ -178,7 +178,11 @@ fn in_process_training_writes_its_files_and_repeats_bitwise() {
     }
     // The picture refreshed at every update: the one update of 60 episodes came at episode 49.
     let latest = std::fs::read_to_string(a.join("latest-episode-top-down.svg")).unwrap();
-    assert!(latest.contains("episode 49:"), "{}", &latest[..latest.len().min(400)]);
+    assert!(
+        latest.contains("episode 49:"),
+        "{}",
+        &latest[..latest.len().min(400)]
+    );
 }
 
 #[test]

@@ -118,10 +118,16 @@ fn the_real_robot_preset_holds_the_task_space_exploration_it_states() {
         expected.covariance_matrix().unwrap(),
     );
     let error = (&stored - &expected).abs().max() / expected.abs().max();
-    assert!(error < 1e-12, "stale initial_covariance: relative error {error:e}");
+    assert!(
+        error < 1e-12,
+        "stale initial_covariance: relative error {error:e}"
+    );
     assert_eq!(config.hireps.episodes_per_iteration, 10);
     assert_eq!(config.hireps.reuse_iterations, 5);
     assert!(config.hireps.step_size_adaptation);
     // The rest of the preset is the embedded one.
-    assert_eq!(config.hireps.epsilon, learner::node::hockey_preset().unwrap().epsilon);
+    assert_eq!(
+        config.hireps.epsilon,
+        learner::node::hockey_preset().unwrap().epsilon
+    );
 }

@@ -8,8 +8,8 @@ use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult};
 use learner::node::{Algorithm, Answer, LearnerNode, NodeConfig, NodeError};
 use learner::{
-    Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, InitialPolicy, Learner,
-    ModelConfig, ProblemShape,
+    Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, Learner, ModelConfig,
+    ProblemShape,
 };
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -76,7 +76,7 @@ fn node_config(algorithm: Algorithm) -> NodeConfig {
         initial_mean: vec![0.1, -0.2, 0.0, 0.3],
         initial_std: vec![0.5, 0.5, 1.0, 0.2],
         option_spread: 0.3,
-        covariance: None,
+        initial_covariance: vec![],
         hireps: HirepsConfig {
             options: 2,
             episodes_per_iteration: 6,

@@ -542,7 +542,7 @@ impl Hireps {
             let zero = DVector::zeros(self.shape.omega_dim);
             self.evolution_paths = vec![vec![zero; self.config.options]; k_max];
         }
-        let fitted: Result<Vec<(StepPolicy, Vec<DVector<f64>>)>, String> = (0..k_max)
+        let fitted: Result<Vec<FittedStep>, String> = (0..k_max)
             .map(|k| {
                 self.fit_step(
                     k,
@@ -603,7 +603,7 @@ impl Hireps {
         omegas: &DMatrix<f64>,
         weights: &DMatrix<f64>,
         standardiser: &Standardiser,
-    ) -> Result<(StepPolicy, Vec<DVector<f64>>), String> {
+    ) -> Result<FittedStep, String> {
         let old = &self.policies[k];
         let n = states.ncols();
         let inputs = if self.config.state_dependent_options {
@@ -722,6 +722,9 @@ fn bound_entropy_loss(
     let d = covariance.nrows() as f64;
     Some(covariance * (2.0 * (loss - bound) / d).exp())
 }
+
+/// One step's refitted policy and its options' evolution paths.
+type FittedStep = (StepPolicy, Vec<DVector<f64>>);
 
 /// Converts a regression on [1; standardised state] into the gain W of omega = W [1; s].
 fn raw_gain(

@@ -23,7 +23,7 @@ fn config(algorithm: Algorithm, checkpoint_dir: &str) -> NodeConfig {
         initial_mean: vec![0.0; OMEGA_DIM],
         initial_std: vec![1.0; OMEGA_DIM],
         option_spread: 1.0,
-        covariance: None,
+        initial_covariance: vec![],
         hireps: HirepsConfig {
             options: 2,
             episodes_per_iteration: 5,

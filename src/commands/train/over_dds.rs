@@ -119,6 +119,10 @@ pub(super) fn run(
             (NodeName::Learner, learner),
             (NodeName::PuckTracker, sim_time()),
             (NodeName::EpisodeManager, manager),
+            // The robot and the game for RViz and Foxglove, stamped in the simulator's time
+            // (tf2 drops static transforms stamped in another clock).
+            (NodeName::StatePublisher, sim_time()),
+            (NodeName::GameMarkers, sim_time()),
         ]
         .into_iter()
         .collect(),
