@@ -40,7 +40,7 @@ def main():
     parser.add_argument("--reference", action="append", default=[])
     parser.add_argument("runs", nargs="+")
     args = parser.parse_args()
-    fig, ax = plt.subplots(figsize=(9, 5.5), dpi=110)
+    fig, ax = plt.subplots(figsize=(9, 6.5), dpi=110)
     for spec in args.runs:
         label, directory = spec.split("=", 1)
         rewards = runs(directory)
@@ -57,7 +57,7 @@ def main():
     ax.set_ylabel("reward")
     ax.set_title(args.title)
     ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize=8)
     fig.tight_layout()
     fig.savefig(args.out)
     print(f"wrote {args.out}")
