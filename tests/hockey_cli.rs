@@ -185,6 +185,29 @@ fn in_process_training_writes_its_files_and_repeats_bitwise() {
     );
 }
 
+/// The paper-faithful settings (the default preset and per-joint exploration) keep their files:
+/// episodes.csv and updates.csv of seed 0, 60 episodes, byte for byte as pinned in
+/// tests/fixtures/paper-faithful/ (written at the commit that added the task-space exploration
+/// and the adaptive explorations, whose paper-faithful path draws the same numbers as before).
+/// A change that moves them must say so in the README and renew the fixtures.
+#[test]
+fn paper_faithful_settings_keep_their_files() {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/paper-faithful");
+    for algorithm in ["time-indexed", "episodic"] {
+        let dir = tempdir(&format!("paper-faithful-{algorithm}"));
+        let flags = ["--algorithm", algorithm, "--episodes", "60", "--seed", "0"];
+        train_with(&dir, &flags);
+        for file in ["episodes.csv", "updates.csv"] {
+            let pinned = std::fs::read_to_string(fixtures.join(algorithm).join(file)).unwrap();
+            let now = std::fs::read_to_string(dir.join(file)).unwrap();
+            assert!(
+                now == pinned,
+                "{algorithm} {file} differs from the pinned one:\n{now}"
+            );
+        }
+    }
+}
+
 #[test]
 fn episodic_training_runs() {
     let dir = tempdir("train-episodic");
