@@ -23,7 +23,7 @@ pub const BLADE_STATE_LEN: usize = 12;
 /// Time step of the blade's motion where it is followed and differentiated, s.
 const BLADE_STEP_S: f64 = 0.001;
 /// Central-difference step in omega, in units of the per-joint exploration.
-pub const SENSITIVITY_STEP: f64 = 1e-3;
+pub(crate) const SENSITIVITY_STEP: f64 = 1e-3;
 
 /// The initial exploration of one strike on the blade: standard deviations per axis (x, y, z of
 /// the world frame), one value for all three axes or three.

@@ -6,7 +6,7 @@
 //! `hockey` runs from anywhere.
 
 use crate::exploration::{
-    SENSITIVITY_STEP, TaskSpaceStd, blade_sensitivity, task_space_covariance,
+    BladeSensitivity, SENSITIVITY_STEP, TaskSpaceStd, blade_sensitivity, task_space_covariance,
 };
 use crate::report::StrikePaths;
 use anyhow::{Context, Result};
@@ -264,6 +264,23 @@ impl HockeyTask {
         }
     }
 
+    /// The blade where the demonstration's strike passes the control puck, and its sensitivity
+    /// to omega (central differences of a thousandth of `position_std` and `velocity_std`).
+    pub fn demonstration_sensitivity(
+        &mut self,
+        position_std: f64,
+        velocity_std: f64,
+    ) -> Result<BladeSensitivity> {
+        let step: Vec<f64> = self
+            .initial_policy(position_std, velocity_std)
+            .std
+            .iter()
+            .map(|s| s * SENSITIVITY_STEP)
+            .collect();
+        let omega = self.demonstration_omega;
+        blade_sensitivity(self, &omega, &step)
+    }
+
     /// Where learning starts with task-space exploration: every option around the
     /// demonstration, with the covariance that gives the blade `std` where the demonstration's
     /// strike passes the control puck, `position_std` and `velocity_std` per joint as the metric
@@ -274,10 +291,19 @@ impl HockeyTask {
         position_std: f64,
         velocity_std: f64,
     ) -> Result<InitialPolicy> {
+        let sensitivity = self.demonstration_sensitivity(position_std, velocity_std)?;
+        self.task_space_policy(&sensitivity, std, position_std, velocity_std)
+    }
+
+    /// [`HockeyTask::task_space_initial_policy`] from a sensitivity already computed.
+    pub fn task_space_policy(
+        &self,
+        sensitivity: &BladeSensitivity,
+        std: &TaskSpaceStd,
+        position_std: f64,
+        velocity_std: f64,
+    ) -> Result<InitialPolicy> {
         let per_joint = self.initial_policy(position_std, velocity_std);
-        let step: Vec<f64> = per_joint.std.iter().map(|s| s * SENSITIVITY_STEP).collect();
-        let omega = self.demonstration_omega;
-        let sensitivity = blade_sensitivity(self, &omega, &step)?;
         let covariance = task_space_covariance(&sensitivity.matrix, std, &per_joint.std)?;
         Ok(InitialPolicy::with_covariance(
             per_joint.mean,

@@ -3,9 +3,7 @@
 //! where the demonstration's strike passes the control puck. The sample standard deviations are
 //! compared with the stated ones (first order: the error is the map's curvature plus sampling).
 
-use hockey::exploration::{
-    BLADE_STATE_LEN, SENSITIVITY_STEP, TaskSpaceStd, blade_centre, blade_sensitivity, blade_state,
-};
+use hockey::exploration::{BLADE_STATE_LEN, TaskSpaceStd, blade_centre, blade_state};
 use hockey::hockey::HockeyTask;
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -23,13 +21,7 @@ fn sampled_strikes_move_the_blade_by_the_stated_std() {
     let covariance = policy.covariance_matrix().unwrap();
     let factor = covariance.clone().cholesky().unwrap().l();
     let demonstration = task.demonstration_omega();
-    let step: Vec<f64> = task
-        .initial_policy(0.05, 0.25)
-        .std
-        .iter()
-        .map(|s| s * SENSITIVITY_STEP)
-        .collect();
-    let passing = blade_sensitivity(&mut task, &demonstration, &step).unwrap();
+    let passing = task.demonstration_sensitivity(0.05, 0.25).unwrap();
     let robot = task.world().robot().clone();
     let centre = blade_centre(&robot).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(11);

@@ -2,9 +2,9 @@
 //! learner parameters that give it (for a learner node started by hand, e.g. on a real arm).
 
 use anyhow::Result;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
-use crate::exploration::{BLADE_STATE_LEN, SENSITIVITY_STEP, TaskSpaceStd, blade_sensitivity};
+use crate::exploration::{BLADE_STATE_LEN, TaskSpaceStd};
 use crate::hockey::HockeyTask;
 
 /// The flags of `hockey exploration`.
@@ -41,8 +41,13 @@ fn blade_std(sensitivity: &DMatrix<f64>, omega: &DMatrix<f64>) -> [[f64; 3]; 4] 
 pub fn run(args: &ExplorationArgs) -> Result<()> {
     let mut task = HockeyTask::embedded()?;
     let per_joint = task.initial_policy(args.position_std, args.velocity_std);
-    let policy =
-        task.task_space_initial_policy(&args.task_space, args.position_std, args.velocity_std)?;
+    let sensitivity = task.demonstration_sensitivity(args.position_std, args.velocity_std)?;
+    let policy = task.task_space_policy(
+        &sensitivity,
+        &args.task_space,
+        args.position_std,
+        args.velocity_std,
+    )?;
     let covariance = policy.covariance_matrix()?;
     if args.params {
         // Shortest round-trip form, with a mantissa point so that every YAML reads a float.
@@ -75,18 +80,12 @@ pub fn run(args: &ExplorationArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let step: Vec<f64> = per_joint.std.iter().map(|s| s * SENSITIVITY_STEP).collect();
-    let omega = task.demonstration_omega();
-    let sensitivity = blade_sensitivity(&mut task, &omega, &step)?;
     let s = &sensitivity.state;
     println!(
         "the demonstration's blade passes the control puck at t = {:.3} s: position ({:.3}, {:.3}, {:.3}) m, velocity ({:.2}, {:.2}, {:.2}) m/s",
         sensitivity.passing_time_s, s[0], s[1], s[2], s[6], s[7], s[8]
     );
-    let diagonal = DMatrix::from_diagonal(&DVector::from_iterator(
-        per_joint.std.len(),
-        per_joint.std.iter().map(|v| v * v),
-    ));
+    let diagonal = per_joint.covariance_matrix()?;
     let names = [
         "position (m)",
         "orientation (rad)",

@@ -99,6 +99,11 @@ impl Gaussian {
     pub fn entropy(&self) -> f64 {
         self.log_normaliser + 0.5 * self.dim() as f64
     }
+
+    /// L^-1 v with L the cached Cholesky factor of the covariance.
+    pub(crate) fn whiten(&self, v: &DVector<f64>) -> Option<DVector<f64>> {
+        self.cholesky.solve_lower_triangular(v)
+    }
 }
 
 /// Forward substitution L z = x - mean, then -0.5 |z|^2 - log normaliser.

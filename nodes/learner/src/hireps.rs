@@ -8,7 +8,7 @@ use crate::gaussian::{
     Gaussian, effective_sample_size, floor_covariance, normalised, weighted_linear_regression,
     weighted_mean_covariance,
 };
-use crate::policy::{Gating, OptionPolicy, StepPolicy};
+use crate::policy::{Gating, OptionPolicy, StepPolicy, linear_mean};
 use crate::sample::{EpisodeSample, ProblemShape};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
@@ -651,7 +651,7 @@ impl Hireps {
                 paths.push(path);
             }
             if let Some(bound) = self.config.entropy_loss_bound {
-                covariance = bound_entropy_loss(old.options[o].covariance(), covariance, bound)
+                covariance = bound_entropy_loss(&old.options[o], covariance, bound)
                     .ok_or_else(|| format!("step {} option {o}: singular exploration", k + 1))?;
             }
             let option = OptionPolicy::new(gain, covariance)
@@ -688,34 +688,23 @@ fn step_size_path(
     let c = (mu + 2.0) / (d + mu + 5.0);
     let damping = 1.0 + 2.0 * (((mu - 1.0) / (d + 1.0)).sqrt() - 1.0).max(0.0) + c;
     let chi = d.sqrt() * (1.0 - 1.0 / (4.0 * d) + 1.0 / (21.0 * d * d));
-    let mut new_mean = gain.column(0).into_owned();
-    for (j, s) in state.iter().enumerate() {
-        new_mean.axpy(*s, &gain.column(j + 1), 1.0);
-    }
-    let shift = new_mean - old.mean(state);
+    let shift = linear_mean(gain, state) - old.mean(state);
     // The shift in units of the exploration that sampled it: N(0, I / mu) for random weights.
-    let whitened = old
-        .covariance()
-        .clone()
-        .cholesky()?
-        .l()
-        .solve_lower_triangular(&shift)?;
+    let whitened = old.whiten(&shift)?;
     let path = path * (1.0 - c) + whitened * (c * (2.0 - c) * mu).sqrt();
     let log_sigma = c / damping * (path.norm() / chi - 1.0);
     Some((path, (2.0 * log_sigma).exp()))
 }
 
 /// `covariance`, widened if needed so that its entropy is at most `bound` nats below `old`'s.
-/// `None` if either is not positive definite.
+/// `None` if it is not positive definite.
 fn bound_entropy_loss(
-    old: &DMatrix<f64>,
+    old: &OptionPolicy,
     covariance: DMatrix<f64>,
     bound: f64,
 ) -> Option<DMatrix<f64>> {
-    let half_log_det = |m: &DMatrix<f64>| -> Option<f64> {
-        Some(m.clone().cholesky()?.l().diagonal().map(f64::ln).sum())
-    };
-    let loss = half_log_det(old)? - half_log_det(&covariance)?;
+    let zero = DVector::zeros(covariance.nrows());
+    let loss = old.entropy() - Gaussian::new(zero, covariance.clone()).ok()?.entropy();
     if loss <= bound {
         return Some(covariance);
     }

@@ -102,11 +102,7 @@ impl OptionPolicy {
 
     /// The mean W [1; s].
     pub fn mean(&self, state: &[f64]) -> DVector<f64> {
-        let mut m = self.gain.column(0).into_owned();
-        for (j, s) in state.iter().enumerate() {
-            m.axpy(*s, &self.gain.column(j + 1), 1.0);
-        }
-        m
+        linear_mean(&self.gain, state)
     }
 
     /// The gain W.
@@ -134,6 +130,20 @@ impl OptionPolicy {
     pub fn entropy(&self) -> f64 {
         self.noise.entropy()
     }
+
+    /// `v` in units of the exploration noise: L^-1 v with L its Cholesky factor.
+    pub(crate) fn whiten(&self, v: &DVector<f64>) -> Option<DVector<f64>> {
+        self.noise.whiten(v)
+    }
+}
+
+/// The mean W [1; s] of a gain W.
+pub fn linear_mean(gain: &DMatrix<f64>, state: &[f64]) -> DVector<f64> {
+    let mut m = gain.column(0).into_owned();
+    for (j, s) in state.iter().enumerate() {
+        m.axpy(*s, &gain.column(j + 1), 1.0);
+    }
+    m
 }
 
 /// The policy of one decision step k: gating plus options.
