@@ -13,6 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 
+mod common;
+use common::python;
+
 fn hockey() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hockey"))
 }
@@ -129,19 +132,6 @@ fn model_based_over_dds_equals_in_process() {
 fn real_robot_preset_over_dds_equals_in_process() {
     let flags = ["--preset", "real-robot", "--target-start", "fixed"];
     same_run_over_dds_and_in_process(66, "real-robot", &flags, "40");
-}
-
-/// The interpreter of scripts/python-env.sh (rosbags installed).
-fn python() -> PathBuf {
-    let path = std::env::var_os("HOCKEY_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target/pyenv/bin/python"));
-    assert!(
-        path.exists(),
-        "{} missing: run scripts/python-env.sh (scripts/test.sh does)",
-        path.display()
-    );
-    path
 }
 
 #[test]

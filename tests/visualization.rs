@@ -23,28 +23,14 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use robot_model::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT, RobotModel};
 use serde_json::Value;
 
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
+mod common;
+use common::{python, root};
 
 fn tempdir(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("visualization-{name}"));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-/// The interpreter of scripts/python-env.sh (rosbags and mcap installed).
-fn python() -> PathBuf {
-    let path = std::env::var_os("HOCKEY_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| root().join("target/pyenv/bin/python"));
-    assert!(
-        path.exists(),
-        "{} missing: run scripts/python-env.sh (scripts/test.sh does)",
-        path.display()
-    );
-    path
 }
 
 /// Runs `hockey train` over DDS in `domain`, recording a bag; returns (bag, run directory).

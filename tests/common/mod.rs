@@ -1,5 +1,7 @@
 //! What the DDS end-to-end tests share: the repository root, per-test log directories and the
-//! node set as child processes (`hockey node <name>`, stopped with SIGINT when dropped).
+//! node set as child processes (`hockey node <name>`, stopped with SIGINT when dropped), and the
+//! interpreter of the Python peers. Each test crate uses a part of it.
+#![allow(dead_code)]
 
 use std::fs::File;
 use std::path::PathBuf;
@@ -21,6 +23,19 @@ pub const NODES: [&str; 5] = {
 
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The interpreter of scripts/python-env.sh (rosbags and mcap installed), or `HOCKEY_PYTHON`.
+pub fn python() -> PathBuf {
+    let path = std::env::var_os("HOCKEY_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target/pyenv/bin/python"));
+    assert!(
+        path.exists(),
+        "{} missing: run scripts/python-env.sh (scripts/test.sh does)",
+        path.display()
+    );
+    path
 }
 
 pub fn log_dir(test: &str) -> PathBuf {
