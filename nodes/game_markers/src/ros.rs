@@ -4,13 +4,20 @@
 //!
 //! | topic (as written, remappable) | type | QoS |
 //! |---|---|---|
-//! | `/simulator/target_puck`, `/simulator/control_puck` (subscribed) | geometry_msgs/PointStamped | `sensor_data()` |
+//! | `/simulator/target_puck`, `/simulator/control_puck` (subscribed) | geometry_msgs/PointStamped | `reliable(100)` (see below) |
 //! | `/puck_tracker/target_puck`, `/puck_tracker/control_puck` (subscribed) | geometry_msgs/PointStamped | `sensor_data()` |
 //! | `/episode_manager/decision_request` (subscribed) | hockey_msgs/DecisionRequest | `commands()` |
 //! | `/episode_manager/strike_result` (subscribed) | hockey_msgs/StrikeResult | `results()` |
 //! | `/episode_manager/episode_result` (subscribed) | hockey_msgs/EpisodeResult | `results()` |
 //! | `~/markers` = `/game_markers/markers` | visualization_msgs/MarkerArray | `reliable(10)` |
 //! | `/tf` (the pucks' frames) | tf2_msgs/TFMessage | `reliable(100)` (tf2's) |
+//!
+//! The simulator's pucks are read reliably: it sends a strike's samples in one burst, and a
+//! best-effort reader that loses the last datagrams of a burst (a full socket buffer on a busy
+//! machine) draws the path ending where the puck was still moving, 10-20 cm short of where it
+//! came to rest. The simulator's writer is reliable and keeps its last 10 samples, so the end of
+//! every burst is repaired. The tracker's pucks stay best effort: a camera pipeline swapped in
+//! for it may publish best effort, and a reliable reader would not match it.
 
 use hockey_msgs::geometry_msgs::PointStamped;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, StrikeResult};
@@ -86,8 +93,9 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
     let mut logic = GameMarkers::new(config, geometry)?;
     let fqn = node.fully_qualified_name();
     let sensor = qos::sensor_data();
+    let truth = qos::reliable(100);
     let [truth_target, truth_control] =
-        TRUTH_TOPICS.map(|topic| node.create_subscription::<PointStamped>(topic, &sensor));
+        TRUTH_TOPICS.map(|topic| node.create_subscription::<PointStamped>(topic, &truth));
     let [tracked_target, tracked_control] =
         TRACKED_TOPICS.map(|topic| node.create_subscription::<PointStamped>(topic, &sensor));
     let (truth_target, truth_control) = (truth_target?, truth_control?);
