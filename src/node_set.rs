@@ -315,6 +315,18 @@ impl Received {
         }
     }
 
+    /// The latest update made after more than `shown` episodes, once the episode that
+    /// triggered it (the one whose arrival made `episodes_seen` valid episodes) is here: its
+    /// `episodes_seen` and that episode.
+    fn latest_update(&self, shown: u64) -> Option<(u64, &EpisodeResult)> {
+        let seen = self.updates.values().map(|s| s.episodes_seen).max()?;
+        if seen <= shown {
+            return None;
+        }
+        let index = usize::try_from(seen.checked_sub(1)?).ok()?;
+        self.valid.values().nth(index).map(|result| (seen, result))
+    }
+
     /// Adds the episode results of a manager's journal.
     fn load_results(&mut self, path: &Path) {
         for result in episode_manager::ros::journalled_results(path) {
@@ -349,21 +361,28 @@ pub struct NodeSetRun {
 }
 
 /// Runs the node set until the episode manager has published `plan.episodes` valid results.
-/// `bar` counts valid episodes; `record` (a bag directory) records the run's topics.
-pub fn run(plan: &NodeSetPlan, bar: &ProgressBar, record: Option<&Path>) -> Result<NodeSetRun> {
+/// `bar` counts valid episodes; `record` (a bag directory) records the run's topics;
+/// `on_update` gets, after each update of the learner, the episode that triggered it.
+pub fn run(
+    plan: &NodeSetPlan,
+    bar: &ProgressBar,
+    record: Option<&Path>,
+    on_update: &mut dyn FnMut(&EpisodeResult),
+) -> Result<NodeSetRun> {
     std::fs::create_dir_all(&plan.log_dir)
         .with_context(|| format!("creating {}", plan.log_dir.display()))?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()?;
-    runtime.block_on(run_async(plan, bar, record))
+    runtime.block_on(run_async(plan, bar, record, on_update))
 }
 
 async fn run_async(
     plan: &NodeSetPlan,
     bar: &ProgressBar,
     record: Option<&Path>,
+    on_update: &mut dyn FnMut(&EpisodeResult),
 ) -> Result<NodeSetRun> {
     let (ros_args, _) = RosArgs::parse(["hockey"])?;
     let mut node = RosNode::builder("hockey_launcher").args(ros_args).build()?;
@@ -384,7 +403,7 @@ async fn run_async(
             .ros_args();
         processes.push(NodeProcess::spawn(name, args, &plan.log_dir)?);
     }
-    let outcome = watch(plan, bar, &mut processes, &results, &statuses).await;
+    let outcome = watch(plan, bar, &mut processes, &results, &statuses, on_update).await;
     if let (Some(recorder), Ok(received)) = (&recorder, &outcome) {
         // The recorder's subscription may hear the last result after the launcher's (a lost
         // datagram is repaired after the writer's next heartbeat): wait for it while its
@@ -429,6 +448,7 @@ async fn watch(
     processes: &mut [NodeProcess],
     results: &ros_common::ros2_client::Subscription<EpisodeResult>,
     statuses: &ros_common::ros2_client::Subscription<LearnerStatus>,
+    on_update: &mut dyn FnMut(&EpisodeResult),
 ) -> Result<Received> {
     // No result for this long means the set is stuck, whatever its logs say.
     const SILENCE: Duration = Duration::from_secs(120);
@@ -461,7 +481,13 @@ async fn watch(
     futures::pin_mut!(result_stream, status_stream);
     let mut last_progress = Instant::now();
     let mut check = tokio::time::interval(Duration::from_millis(200));
+    let mut shown_update = 0;
     while (received.valid.len() as u64) < plan.episodes {
+        // A status can come before or after the result of the episode that triggered it.
+        if let Some((seen, result)) = received.latest_update(shown_update) {
+            on_update(result);
+            shown_update = seen;
+        }
         tokio::select! {
             message = ros_common::next_sample(&mut result_stream, results) => match message {
                 Some(Ok((result, _))) => {
@@ -549,6 +575,9 @@ async fn watch(
             Ok(_) => break,
             Err(_) => {}
         }
+    }
+    if let Some((_, result)) = received.latest_update(shown_update) {
+        on_update(result);
     }
     Ok(received)
 }

@@ -82,6 +82,14 @@ fn same_run_over_dds_and_in_process(domain: u16, label: &str, flags: &[&str], ep
     for file in ["updates.csv", "learning-curve.svg", "episodes-top-down.svg"] {
         assert!(remote.join(file).is_file(), "{file} over DDS");
     }
+    // The picture refreshed at every update is the same episode drawn the same way: over DDS
+    // it is replayed from the episode's reset seed and primitives.
+    let latest = "latest-episode-top-down.svg";
+    assert_eq!(
+        std::fs::read_to_string(remote.join(latest)).unwrap(),
+        std::fs::read_to_string(local.join(latest)).unwrap(),
+        "{latest}"
+    );
     let (header, in_process) = csv(&local.join("episodes.csv"));
     let (dds_header, over_dds) = csv(&remote.join("episodes.csv"));
     assert_eq!(header, dds_header);

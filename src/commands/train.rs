@@ -15,7 +15,37 @@ use super::{RunArgs, load_learner_config, run_or_compare, summary_of};
 use crate::Algorithm;
 use crate::exploration::TaskSpaceStd;
 use crate::hockey::{HockeyTask, StateSource, TargetStart};
-use learner::InitialPolicy;
+use learner::{EpisodeSample, InitialPolicy};
+use std::path::Path;
+
+use crate::report::{self, StrikePaths};
+
+/// The picture of the latest update's episode, refreshed while training runs.
+pub const LATEST_PICTURE: &str = "latest-episode-top-down.svg";
+
+/// The title of an episode's top-down picture.
+fn picture_title(episode: u64, sample: &EpisodeSample) -> String {
+    format!(
+        "episode {episode}: reward {:.2} (zone {})",
+        sample.total_reward(),
+        sample.final_reward
+    )
+}
+
+/// Draws one episode to DIR/[`LATEST_PICTURE`] for a user watching a long run; written beside
+/// and renamed, so that a viewer never opens half a file.
+fn write_latest_picture(
+    dir: &Path,
+    zones: &[(f64, f64, u32)],
+    picture: (String, Vec<StrikePaths>),
+) -> Result<()> {
+    let latest = dir.join(LATEST_PICTURE);
+    let partial = latest.with_extension("svg.partial");
+    report::plot_episodes_top_down(&partial, zones, &[picture])?;
+    std::fs::rename(&partial, &latest)
+        .with_context(|| format!("renaming to {}", latest.display()))?;
+    Ok(())
+}
 
 /// The flags of `hockey train`.
 #[derive(clap::Args, Debug)]

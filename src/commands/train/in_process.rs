@@ -8,15 +8,14 @@ use episode_manager::Task;
 use indicatif::ProgressBar;
 use learner::{HirepsConfig, Learner};
 
-use super::{HOCKEY_COLUMNS, TrainArgs, hockey_columns};
+use super::{
+    HOCKEY_COLUMNS, LATEST_PICTURE, TrainArgs, hockey_columns, picture_title, write_latest_picture,
+};
 use crate::Algorithm;
 use crate::commands::{load_model_config, summary_of, write_run};
 use crate::hockey::{HockeyTask, StateSource};
 use crate::report::{self, StrikePaths};
 use crate::training::{self, RunSummary};
-
-/// The picture of the latest update's episode, refreshed while training runs.
-pub const LATEST_PICTURE: &str = "latest-episode-top-down.svg";
 
 /// Trains hockey in process; the first, middle and last episodes get their puck paths drawn, and
 /// the episode of every update is drawn to [`LATEST_PICTURE`] as it happens.
@@ -39,29 +38,19 @@ pub(super) fn run(
     let picked = [0, episodes / 2, episodes.saturating_sub(1)];
     let mut pictures: Vec<(String, Vec<StrikePaths>)> = Vec::new();
     std::fs::create_dir_all(dir)?;
-    let latest = dir.join(LATEST_PICTURE);
     let mut keep = |inner: &HockeyTask, r: &EpisodeRecord| -> Result<()> {
         let picture = || {
-            let title = format!(
-                "episode {}: reward {:.2} (zone {})",
-                r.episode,
-                r.sample.total_reward(),
-                r.sample.final_reward
-            );
             (
-                title,
+                picture_title(r.episode, &r.sample),
                 inner.strikes().iter().map(|s| s.paths.clone()).collect(),
             )
         };
         if picked.contains(&r.episode) {
             pictures.push(picture());
         }
-        // After every update, the episode that triggered it, for a user watching a long run;
-        // written beside and renamed, so that a viewer never opens half a file.
+        // After every update, the episode that triggered it.
         if r.update.is_some() {
-            let partial = latest.with_extension("svg.partial");
-            report::plot_episodes_top_down(&partial, &inner.zones(), &[picture()])?;
-            std::fs::rename(&partial, &latest)?;
+            write_latest_picture(dir, &inner.zones(), picture())?;
         }
         Ok(())
     };

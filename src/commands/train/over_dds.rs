@@ -6,16 +6,30 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use episode_manager::EpisodeRecord;
+use hockey_msgs::msg::EpisodeResult;
 use indicatif::ProgressBar;
 use learner::HirepsConfig;
 
-use super::{HOCKEY_COLUMNS, TrainArgs, hockey_columns};
+use super::{
+    HOCKEY_COLUMNS, LATEST_PICTURE, TrainArgs, hockey_columns, picture_title, write_latest_picture,
+};
 use crate::Algorithm;
 use crate::commands::{load_model_config, write_run};
 use crate::hockey::{HockeyTask, StateSource, TargetStart};
 use crate::node_set::{self, NodeLaunch, NodeName};
-use crate::report;
+use crate::report::{self, StrikePaths};
 use ros_common::ParamValue;
+
+/// The pucks' paths of an episode run over DDS, replayed in the simulator library from its
+/// reset seed and primitives (the world is deterministic: the same strikes).
+fn replay(task: &mut HockeyTask, reset_seed: u64, omegas: &[Vec<f64>]) -> Result<Vec<StrikePaths>> {
+    let start = task.world().target_start_from_seed(reset_seed);
+    task.start_episode(start);
+    for omega in omegas {
+        task.strike(omega)?;
+    }
+    Ok(task.strikes().iter().map(|s| s.paths.clone()).collect())
+}
 
 /// A count or seed as a ROS 2 integer parameter (an i64).
 fn integer_param(value: u64, what: &str) -> Result<ParamValue> {
@@ -133,8 +147,23 @@ pub(super) fn run(
         resume: resuming,
         manager_results: state.join("episode_results.jsonl"),
     };
+    // After every update, the episode that triggered it, as in process.
+    let mut live = HockeyTask::embedded()?;
+    let mut on_update = |result: &EpisodeResult| {
+        let sample = learner::msg::episode_sample(result);
+        let drawn = replay(&mut live, result.seed, &sample.omegas).and_then(|strikes| {
+            let title = picture_title(result.episode, &sample);
+            write_latest_picture(dir, &live.zones(), (title, strikes))
+        });
+        if let Err(e) = drawn {
+            bar.println(format!(
+                "could not write {}: {e:#}",
+                dir.join(LATEST_PICTURE).display()
+            ));
+        }
+    };
     let started = std::time::Instant::now();
-    let run = node_set::run(&plan, bar, args.record.as_deref())?;
+    let run = node_set::run(&plan, bar, args.record.as_deref(), &mut on_update)?;
     bar.finish();
     let total = started.elapsed().as_secs_f64();
     println!(
@@ -158,34 +187,16 @@ pub(super) fn run(
         &HOCKEY_COLUMNS,
         hockey_columns,
     )?;
-    // The pucks' paths of the first, middle and last episodes, replayed in the simulator library
-    // from their reset seeds and primitives (the world is deterministic: the same strikes).
-    let mut replay = HockeyTask::embedded()?;
+    // The pucks' paths of the first, middle and last episodes.
     let count = run.records.len();
     let mut pictures = Vec::new();
     for i in [0, count / 2, count.saturating_sub(1)] {
         let (Some(record), Some(&reset_seed)) = (run.records.get(i), run.reset_seeds.get(i)) else {
             continue;
         };
-        let start = replay.world().target_start_from_seed(reset_seed);
-        replay.start_episode(start);
-        for omega in &record.sample.omegas {
-            replay.strike(omega)?;
-        }
-        pictures.push((
-            format!(
-                "episode {}: reward {:.2} (zone {})",
-                record.episode,
-                record.sample.total_reward(),
-                record.sample.final_reward
-            ),
-            replay.strikes().iter().map(|s| s.paths.clone()).collect(),
-        ));
+        let strikes = replay(&mut task, reset_seed, &record.sample.omegas)?;
+        pictures.push((picture_title(record.episode, &record.sample), strikes));
     }
-    report::plot_episodes_top_down(
-        &dir.join("episodes-top-down.svg"),
-        &replay.zones(),
-        &pictures,
-    )?;
+    report::plot_episodes_top_down(&dir.join("episodes-top-down.svg"), &task.zones(), &pictures)?;
     Ok(run.records)
 }
