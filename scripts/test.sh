@@ -27,9 +27,6 @@ done
 # Tests that open a DDS participant (or need the Python peers) are #[ignore]d so that a plain
 # `cargo test` never multicasts; here, inside the namespace, they run too: everything on the
 # first ROS 2 environment, then the real-stack suite (tests/ros2_cli.rs) on each other one.
-# Left out until its race is found (README, "The robot and the game in RViz and Foxglove"): the
-# live rclpy test of the markers failed 2 of 8 runs (a path that ended short of the episode's
-# final position, once a peer that exited with an error); run it by name to work on it.
 exec unshare --net sh -c '
   set -e
   ip link set lo up
@@ -37,8 +34,7 @@ exec unshare --net sh -c '
   ip route add 224.0.0.0/4 dev lo
   set -- $HOCKEY_ROS2_ENVS
   echo "test.sh: the whole suite, tests/ros2_cli.rs on ROS 2 $1"
-  HOCKEY_ROS2=$1 cargo test --workspace --offline -- --include-ignored \
-    --skip rclpy_reads_the_robot_and_the_game_during_a_run
+  HOCKEY_ROS2=$1 cargo test --workspace --offline -- --include-ignored
   shift
   for env in "$@"; do
     echo "test.sh: tests/ros2_cli.rs on ROS 2 $env"

@@ -58,16 +58,30 @@ def marker_json(marker):
     }
 
 
+def stick_pose(dynamic, statics, stamp):
+    """The stick's pose in world at `stamp`, or None while its chain is incomplete (the /tf
+    message of that stamp or a static transform has not come yet)."""
+    if 'lwr_link_7' not in dynamic.get(stamp, {}):
+        return None
+    edges = dict(statics)
+    edges.update(dynamic[stamp])
+    try:
+        return lookup(edges, 'world', 'hockey_stick')
+    except KeyError:
+        return None
+
+
 def stick_samples(joint_states, dynamic, statics, limit=300):
-    """For the joint states (stamp, names, positions) that have a /tf message of their stamp
-    (`dynamic`: stamp -> child -> edge), the stick's pose in world, at most `limit` of them."""
-    matched = [js for js in joint_states if 'lwr_link_7' in dynamic.get(js[0], {})]
+    """For the joint states (stamp, names, positions) with the stick's pose in world known
+    (`dynamic`: stamp -> child -> edge), that pose, at most `limit` of them."""
+    def pose(stamp):
+        return stick_pose(dynamic, statics, stamp)
+
+    matched = [js for js in joint_states if pose(js[0]) is not None]
     step = max(1, len(matched) // limit)
     samples = []
     for stamp, names, positions in matched[::step]:
-        edges = dict(statics)
-        edges.update(dynamic[stamp])
-        t, q = lookup(edges, 'world', 'hockey_stick')
+        t, q = pose(stamp)
         samples.append({'stamp': stamp, 'names': names, 'positions': positions,
                         't': t.tolist(), 'q': q.tolist()})
     return matched, samples

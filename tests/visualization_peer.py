@@ -10,7 +10,8 @@ until it has 50 joint states with the /tf message of their stamp, the static tra
 MarkerArrays that show the results of 12 episodes (or SECONDS pass); then, as a late joiner,
 subscribes /robot_description (reliable, transient local, as RViz's RobotModel display) and
 waits for the description. Prints JSON: the stick's pose in world composed from the received
-transforms (tests/tf_tree.py), the static edges, the description and the MarkerArrays.
+transforms (tests/tf_tree.py), the static edges, the description and the MarkerArrays (the
+first to show each result, and the last 100).
 """
 
 import json
@@ -25,7 +26,7 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
-from tf_tree import edge, marker_json, stamp_ns, stick_samples
+from tf_tree import edge, marker_json, stamp_ns, stick_pose, stick_samples
 
 LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL,
                      reliability=ReliabilityPolicy.RELIABLE)
@@ -36,6 +37,7 @@ def main() -> int:
     rclpy.init()
     node = Node('visualization_peer')
     joint_states, dynamic, statics, static_list, markers, description = [], {}, {}, [], [], []
+    firsts = []
 
     def on_joint_state(message):
         joint_states.append((stamp_ns(message.header.stamp), list(message.name),
@@ -54,23 +56,35 @@ def main() -> int:
                                 't': t.tolist(), 'q': q.tolist()})
 
     def on_markers(message):
-        shown = [marker_json(m) for m in message.markers]
-        if any(m['ns'] == 'status' and len(m['text'].splitlines()) > 1 for m in shown):
-            markers.append({'markers': shown})
+        # Kept as received and converted at the end: a callback slower than the node set's
+        # bursts would make the reader's history drop arrays.
+        status = [m.text for m in message.markers if m.ns == 'status']
+        lines = status[0].splitlines() if status else []
+        if len(lines) < 2:
+            return
+        # Every array that shows a new result (the result's own array is the first of them),
+        # and the latest ones; an episode makes about a hundred arrays, too many to print all.
+        if not firsts or firsts[-1][0] != lines[1]:
+            firsts.append((lines[1], len(markers)))
+        markers.append(message)
 
     subscriptions = [
         node.create_subscription(JointState, '/joint_states', on_joint_state, 100),
         node.create_subscription(TFMessage, '/tf', on_tf, 100),
         node.create_subscription(TFMessage, '/tf_static', on_tf_static, LATCHED),
-        node.create_subscription(MarkerArray, '/game_markers/markers', on_markers, 10),
+        node.create_subscription(MarkerArray, '/game_markers/markers', on_markers, 1000),
     ]
     deadline = time.monotonic() + seconds
 
     def enough():
-        matched, _ = stick_samples(joint_states, dynamic, statics, limit=1)
-        results = {m['text'].splitlines()[1] for array in markers for m in array['markers']
-                   if m['ns'] == 'status'}
-        return len(matched) >= 50 and statics and len(results) >= 12
+        if len(firsts) < 12 or not statics:
+            return False
+        known = 0
+        for stamp, _, _ in joint_states:
+            known += stick_pose(dynamic, statics, stamp) is not None
+            if known >= 50:
+                return True
+        return False
 
     while time.monotonic() < deadline and not enough():
         rclpy.spin_once(node, timeout_sec=0.05)
@@ -88,7 +102,9 @@ def main() -> int:
         'tf_static': static_list,
         'robot_description': description[0] if description else None,
         'description_after_s': round(time.monotonic() - late, 3),
-        'markers': markers[-600:],
+        'markers': [{'markers': [marker_json(m) for m in markers[i].markers]}
+                    for i in sorted({i for _, i in firsts}
+                                    | set(range(max(0, len(markers) - 100), len(markers))))],
     }))
     del subscriptions
     node.destroy_node()
