@@ -5,9 +5,10 @@
 //! - [`args`]: `--ros-args` (`-r`, `-p`, `--params-file`, `--log-level`), as rcl parses them;
 //! - [`params`]: ROS 2 parameter YAML, the effective parameters of one node, and its typed
 //!   configuration struct with unknown keys rejected;
-//! - [`names`]: name validation, expansion (`relative`, `/absolute`, `~/private`) and remapping.
+//! - [`names`]: name validation, expansion (`relative`, `/absolute`, `~/private`) and remapping;
+//! - [`fs`]: [`fs::write_durably`], the one durable, atomic file replacement of the nodes.
 //!
-//! `ros_common` re-exports all three under the same paths (`ros_common::params`, ...) beside
+//! `ros_common` re-exports all four under the same paths (`ros_common::params`, ...) beside
 //! its DDS node, which takes its name and parameters from here.
 //!
 //! ```
@@ -30,6 +31,7 @@
 
 pub mod args;
 mod error;
+pub mod fs;
 pub mod names;
 pub mod params;
 
