@@ -36,7 +36,7 @@ use shared::{POSITION_STD, VELOCITY_STD, launch, norm};
 #[path = "shared/mod.rs"]
 mod shared;
 
-/// Training episodes of the model, then the held-out ones (as in the README's offline check).
+/// Training episodes of the model, then the held-out ones (as in docs/model-based.md's offline check).
 const TRAIN: std::ops::Range<u64> = 300..600;
 const TEST: std::ops::Range<u64> = 600..660;
 /// The GP's hyperparameters are learnt on this many of the newest training strikes.

@@ -3,7 +3,7 @@
 # tracker keeps params/kinect.yaml (measure the camera pose first). The arm is driven by ros2_control's joint_trajectory_controller
 # (e.g. a KUKA LWR 4+ or iiwa driver) on /joint_trajectory_controller/joint_trajectory, with
 # /joint_states from its joint_state_broadcaster; the Kinect driver publishes
-# depth/image_raw (16UC1, mm) and depth/camera_info. Commands (README, "Real arm and Kinect"):
+# depth/image_raw (16UC1, mm) and depth/camera_info. Commands (docs/real-robot.md):
 #   dmp_executor --ros-args --params-file params/real_robot.yaml
 #   puck_tracker --ros-args --params-file params/kinect.yaml \
 #       -r depth/image_raw:=/kinect/depth/image_raw -r depth/camera_info:=/kinect/depth/camera_info
@@ -47,7 +47,7 @@ episode_manager:
     progress_file: runs/robot/episode_manager.json
 learner:
   ros__parameters:
-    # The real-robot preset: 300 episodes from one fixed start (README, "Exploration and the
+    # The real-robot preset: 300 episodes from one fixed start (docs/exploration.md, "The
     # real-robot preset"; chosen on seeds 0-9, checked on 10-19). Over the embedded
     # params/learner.yaml: an update every 10 episodes from the last 5 updates' episodes (50 per
     # update, 30 updates in 300 episodes), cumulative step-size adaptation, and the exploration

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The README's learning results, reproduced: every learner, CMA-ES (pycma) and NGOpt (nevergrad)
+# The learning results of docs/learning.md and docs/exploration.md, reproduced: every learner, CMA-ES (pycma) and NGOpt (nevergrad)
 # through `hockey evaluate` (scripts/peers.py) at the same budgets, in one table per setting:
 #   random start: seeds 0-9, 1500 episodes  ->  runs/compare/random/table.md
 #   fixed start:  seeds 0-4,  300 episodes  ->  runs/compare/fixed/table.md

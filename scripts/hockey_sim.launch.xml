@@ -1,6 +1,6 @@
 <!-- The hockey-hireps node set in simulation, for ros2 launch (ROS 2 Jazzy). Build the node
      executables first in release mode, then launch this file with bin:= their directory; the
-     exact commands are in the README ("Running beside ROS 2 tools").
+     exact commands are in docs/ros2.md ("Running beside ROS 2 Jazzy tools").
 
      The nodes are plain executables (no ament package needed), started with executable tags.
      The simulator publishes /clock; every other node runs on sim time. Ground truth from the

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The learning targets of a `hockey train --in-process --compare` directory, per algorithm:
-mean ± population sd over seeds (worst seed) of the figures a real-robot user and the README's
-tables ask for, read from each run's episodes.csv and the comparison's budgets.csv.
+mean ± population sd over seeds (worst seed) of the figures a real-robot user and the tables of
+docs/exploration.md ask for, read from each run's episodes.csv and the comparison's budgets.csv.
 
   fixed start (--setting fixed, 300 episodes): episodes 251-300, the mean policy at the last
     budget, and the lowest mean of any 50 consecutive episodes after episode 100;

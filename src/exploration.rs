@@ -55,7 +55,7 @@ pub struct TaskSpaceStd {
 }
 
 impl Default for TaskSpaceStd {
-    /// The flags' defaults, chosen on seeds 0-9 (README, "Exploration"): each axis alone costs
+    /// The flags' defaults, chosen on seeds 0-9 (docs/exploration.md): each axis alone costs
     /// the demonstration's strike at most a few hundredths of reward, where the per-joint
     /// exploration moves the blade 6 cm along and 3 cm up or down.
     fn default() -> Self {

@@ -189,7 +189,7 @@ fn in_process_training_writes_its_files_and_repeats_bitwise() {
 /// episodes.csv and updates.csv of seed 0, 60 episodes, byte for byte as pinned in
 /// tests/fixtures/paper-faithful/ (written at the commit that added the task-space exploration
 /// and the adaptive explorations, whose paper-faithful path draws the same numbers as before).
-/// A change that moves them must say so in the README and renew the fixtures.
+/// A change that moves them must say so in docs/learning.md and renew the fixtures.
 #[test]
 fn paper_faithful_settings_keep_their_files() {
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/paper-faithful");

@@ -7,7 +7,7 @@
 //! `scripts/test.sh` runs the suite on Jazzy and on Kilted, or on the installation where there
 //! is one.
 //!
-//! - (a) beside `hockey train`: every command of the README's "Running beside ROS 2 Jazzy
+//! - (a) beside `hockey train`: every command of docs/ros2.md's "Running beside ROS 2 Jazzy
 //!   tools": node list/info, topic list/echo/hz/info, param list/get/set/describe/dump (every
 //!   parameter of every node from a new client), service list/call, interface show and the echo
 //!   of every hockey_msgs type, compared with the run's own files;
@@ -441,7 +441,7 @@ fn qos_table() -> Vec<Vec<String>> {
     rows
 }
 
-/// `hockey train` over DDS for long enough, as the user of the README runs it.
+/// `hockey train` over DDS for long enough, as a user runs it (docs/ros2.md).
 fn hockey_train(ros2: &Ros2, out: &Path) -> Running {
     let log = std::fs::File::create(out.join("train.log")).expect("log");
     Command::new(env!("CARGO_BIN_EXE_hockey"))
@@ -1025,7 +1025,7 @@ fn b_a_foreign_arm_and_e_stop() {
         "after the restart: {status}"
     );
 
-    // The README's commands: `ros2 topic pub --once` (volatile, as every default writer) releases
+    // The commands of docs/faults.md and docs/real-robot.md: `ros2 topic pub --once` (volatile, as every default writer) releases
     // and engages it.
     for (data, k, engaged) in [("false", 4, false), ("true", 5, true), ("false", 6, false)] {
         let pubbed = ros2.ros2(

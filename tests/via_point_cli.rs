@@ -112,7 +112,7 @@ fn time_indexed_beats_episodic_on_via_points() {
 
 /// Where the dynamics are smooth the learned model pays: the model-based learner reaches a
 /// mean exploring reward of -1 (over 100 episodes) sooner than the model-free one on every seed.
-/// Seeds 0-9 at 1500 episodes (README) reach it after 461-798 episodes against 730-1465.
+/// Seeds 0-9 at 1500 episodes (docs/via-point.md) reach it after 461-798 episodes against 730-1465.
 #[test]
 fn model_based_reaches_the_via_points_in_fewer_episodes() {
     let dir = tempdir("via-point-model-based");

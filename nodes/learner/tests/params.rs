@@ -29,7 +29,7 @@ fn params_file_matches_the_demonstration_and_the_urdf() -> anyhow::Result<()> {
     assert_eq!(config.algorithm, Algorithm::TimeIndexed);
     assert_eq!((config.steps, config.state_dim), (3, 2));
     assert_eq!(config.option_spread, 0.3);
-    // The hockey preset's choices that the README's results were measured with.
+    // The hockey preset's choices that the results of docs/learning.md were measured with.
     let preset = learner::node::hockey_preset()?;
     assert_eq!(config.hireps, preset);
     assert_eq!(
