@@ -2,18 +2,18 @@
 //! parameter files.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
+
+mod common;
+
+/// A fresh, empty directory for one test's files.
+fn tempdir(name: &str) -> std::path::PathBuf {
+    common::tempdir("hockey-cli", name)
+}
 
 fn hockey() -> Command {
     Command::new(env!("CARGO_BIN_EXE_hockey"))
-}
-
-fn tempdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("hockey-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn demonstration() -> Vec<f64> {

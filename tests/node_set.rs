@@ -16,15 +16,12 @@ use std::time::Duration;
 mod common;
 use common::python;
 
-fn hockey() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hockey"))
+fn tempdir(name: &str) -> PathBuf {
+    common::tempdir("node-set", name)
 }
 
-fn tempdir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("node-set-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn hockey() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hockey"))
 }
 
 /// Runs `hockey train` with `args` in DDS domain `domain`; panics with its output on failure.

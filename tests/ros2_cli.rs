@@ -30,7 +30,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 
 mod common;
-use common::{NODES, NodeSet, log_dir, root};
+use common::{NODES, NodeSet, log_dir, root, ros2_env_name, ros2_user_env};
 use yaml::Yaml;
 
 /// The README's build command for the node executables.
@@ -177,12 +177,6 @@ impl Drop for Running {
     }
 }
 
-/// Which ROS 2 user environment of `scripts/ros2-env.sh` the suite runs on: `HOCKEY_ROS2`
-/// (`jazzy`, the default; `kilted`; `installed`, a sourced ROS 2 installation).
-fn ros2_env_name() -> String {
-    std::env::var("HOCKEY_ROS2").unwrap_or_else(|_| "jazzy".into())
-}
-
 /// The ROS 2 user environment of `scripts/ros2-env.sh` (`ros2_env_name`), in one DDS domain,
 /// with a ROS home of its own (logs, the executor's safety stop latch).
 struct Ros2 {
@@ -196,44 +190,10 @@ struct Ros2 {
 
 impl Ros2 {
     fn new(domain: u16, dir: &Path) -> Self {
-        let name = ros2_env_name();
-        let env_file = root().join(format!("target/ros2ws-{name}/env.sh"));
-        assert!(
-            env_file.exists(),
-            "{} missing: run scripts/ros2-env.sh {name} (with the network, outside the namespace)",
-            env_file.display()
-        );
-        // What a user's shell has after sourcing the environment (PATH, AMENT_PREFIX_PATH,
-        // PYTHONPATH, LD_LIBRARY_PATH), and the `ros2` and `python3` it finds. For `installed`,
-        // the ROS 2 installation is already sourced in the caller's environment.
-        let out = Command::new("sh")
-            .args([
-                "-c",
-                r#". "$1" >/dev/null && printf '%s\0%s\0' "$(command -v ros2)" "$(command -v python3)" && env -0"#,
-                "sh",
-            ])
-            .arg(&env_file)
-            .output()
-            .expect("sh");
-        assert!(
-            out.status.success(),
-            "sourcing {}: {}",
-            env_file.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let text = String::from_utf8_lossy(&out.stdout);
-        let mut fields = text.split('\0');
-        let mut program = |what: &str| {
-            let path = PathBuf::from(fields.next().unwrap_or_default());
-            assert!(path.is_absolute(), "no {what} in {}", env_file.display());
-            path
-        };
-        let ros2 = program("ros2");
-        let python = program("python3");
-        let mut env: Vec<(String, String)> = fields
-            .filter_map(|kv| kv.split_once('='))
-            .map(|(k, v)| (k.to_owned(), v.to_owned()))
-            .collect();
+        // What a user's shell has after sourcing the environment, and the `ros2` and
+        // `python3` it finds.
+        let (programs, mut env) = ros2_user_env(&["ros2", "python3"]);
+        let [ros2, python] = <[PathBuf; 2]>::try_from(programs).expect("two programs");
         env.push(("PYTHONUNBUFFERED".into(), "1".into()));
         env.push(("RMW_IMPLEMENTATION".into(), "rmw_fastrtps_cpp".into()));
         let ros_home = dir.join("ros_home");

@@ -5,6 +5,13 @@
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+
+/// A fresh, empty directory for one test's files.
+fn tempdir(name: &str) -> std::path::PathBuf {
+    common::tempdir("via-point-cli", name)
+}
+
 fn run(args: &[&str]) -> std::process::Output {
     let out = Command::new(env!("CARGO_BIN_EXE_hockey"))
         .args(args)
@@ -159,11 +166,4 @@ fn bad_arguments_are_explained() {
         .unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("sideways"));
-}
-
-fn tempdir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("hockey-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }

@@ -24,13 +24,10 @@ use robot_model::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT, RobotModel};
 use serde_json::Value;
 
 mod common;
-use common::{python, root};
+use common::{python, root, ros2_user_env};
 
 fn tempdir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("visualization-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::tempdir("visualization", name)
 }
 
 /// Runs `hockey train` over DDS in `domain`, recording a bag; returns (bag, run directory).
@@ -335,41 +332,6 @@ fn a_recorded_bag_replays_the_robot_and_the_game_in_3d() {
     }
 }
 
-/// The ROS 2 user environment of `scripts/ros2-env.sh` (`HOCKEY_ROS2`, default `jazzy`): its
-/// `python3` and what a shell has after sourcing it (as `tests/ros2_cli.rs` runs its peers).
-fn ros2_python() -> (PathBuf, Vec<(String, String)>) {
-    let name = std::env::var("HOCKEY_ROS2").unwrap_or_else(|_| "jazzy".into());
-    let env_file = root().join(format!("target/ros2ws-{name}/env.sh"));
-    assert!(
-        env_file.exists(),
-        "{} missing: run scripts/ros2-env.sh {name} (with the network, outside the namespace)",
-        env_file.display()
-    );
-    let out = Command::new("sh")
-        .args([
-            "-c",
-            r#". "$1" >/dev/null && printf '%s\0' "$(command -v python3)" && env -0"#,
-            "sh",
-        ])
-        .arg(&env_file)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8_lossy(&out.stdout);
-    let mut fields = text.split('\0');
-    let python = PathBuf::from(fields.next().unwrap_or_default());
-    assert!(python.is_absolute(), "no python3 in {}", env_file.display());
-    let env = fields
-        .filter_map(|kv| kv.split_once('='))
-        .map(|(k, v)| (k.to_owned(), v.to_owned()))
-        .collect();
-    (python, env)
-}
-
 /// The JSON lines of a file (a torn last line skipped).
 fn json_lines(path: &Path) -> Vec<Value> {
     std::fs::read_to_string(path)
@@ -398,7 +360,8 @@ impl Drop for Training {
 fn rclpy_reads_the_robot_and_the_game_during_a_run() {
     ros_common::assert_loopback_only_network();
     let dir = tempdir("live");
-    let (python, env) = ros2_python();
+    let (programs, env) = ros2_user_env(&["python3"]);
+    let python = &programs[0];
     let out = dir.join("run");
     let log = std::fs::File::create(dir.join("train.log")).unwrap();
     let domain = "92";
@@ -423,7 +386,7 @@ fn rclpy_reads_the_robot_and_the_game_during_a_run() {
         );
         std::thread::sleep(std::time::Duration::from_millis(100));
     }
-    let peer = Command::new(&python)
+    let peer = Command::new(python)
         .env_clear()
         .envs(env)
         .env("ROS_DOMAIN_ID", domain)

@@ -25,6 +25,68 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// A fresh, empty directory `<prefix>-<name>` under cargo's directory for test files.
+pub fn tempdir(prefix: &str, name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("{prefix}-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The name of the ROS 2 user environment of `scripts/ros2-env.sh` the tests use
+/// (`HOCKEY_ROS2`, Jazzy by default).
+pub fn ros2_env_name() -> String {
+    std::env::var("HOCKEY_ROS2").unwrap_or_else(|_| "jazzy".into())
+}
+
+/// A ROS 2 user environment as a user's shell has it after sourcing it: the paths of `programs`
+/// it finds (e.g. `ros2`, `python3`) and its variables (PATH, AMENT_PREFIX_PATH, PYTHONPATH,
+/// LD_LIBRARY_PATH). For `installed`, the ROS 2 installation already sourced in the caller's
+/// environment.
+pub fn ros2_user_env(programs: &[&str]) -> (Vec<PathBuf>, Vec<(String, String)>) {
+    let name = ros2_env_name();
+    let env_file = root().join(format!("target/ros2ws-{name}/env.sh"));
+    assert!(
+        env_file.exists(),
+        "{} missing: run scripts/ros2-env.sh {name} (with the network, outside the namespace)",
+        env_file.display()
+    );
+    let finds: String = programs
+        .iter()
+        .map(|p| format!(r#"printf '%s\0' "$(command -v {p})" && "#))
+        .collect();
+    let out = Command::new("sh")
+        .args([
+            "-c",
+            &format!(r#". "$1" >/dev/null && {finds}env -0"#),
+            "sh",
+        ])
+        .arg(&env_file)
+        .output()
+        .expect("sh");
+    assert!(
+        out.status.success(),
+        "sourcing {}: {}",
+        env_file.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    let mut fields = text.split('\0');
+    let paths = programs
+        .iter()
+        .map(|what| {
+            let path = PathBuf::from(fields.next().unwrap_or_default());
+            assert!(path.is_absolute(), "no {what} in {}", env_file.display());
+            path
+        })
+        .collect();
+    let env = fields
+        .filter_map(|kv| kv.split_once('='))
+        .map(|(k, v)| (k.to_owned(), v.to_owned()))
+        .collect();
+    (paths, env)
+}
+
 /// The interpreter of scripts/python-env.sh (rosbags and mcap installed), or `HOCKEY_PYTHON`.
 pub fn python() -> PathBuf {
     let path = std::env::var_os("HOCKEY_PYTHON")
