@@ -407,16 +407,14 @@ impl BagWriter {
         file.flush()
             .map_err(io_error(&self.mcap_path, "write the MCAP file"))?;
         let metadata_path = self.dir.join("metadata.yaml");
-        let temporary = self.dir.join("metadata.yaml.tmp");
         let mut text = String::from("rosbag2_bagfile_information:\n");
         for line in metadata.lines() {
             text.push_str("  ");
             text.push_str(line);
             text.push('\n');
         }
-        fs::write(&temporary, text).map_err(io_error(&temporary, "write"))?;
-        fs::rename(&temporary, &metadata_path)
-            .map_err(io_error(&metadata_path, "rename metadata.yaml.tmp to"))?;
+        crate::fs::write_durably(&metadata_path, text)
+            .map_err(io_error(&metadata_path, "write"))?;
         Ok(BagSummary {
             dir: self.dir.clone(),
             mcap_path: self.mcap_path.clone(),

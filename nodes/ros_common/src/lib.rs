@@ -5,6 +5,8 @@
 //!   `--ros-args` as rcl parses them; ROS 2 parameter YAML, the effective parameters of one
 //!   node and its typed configuration struct with unknown keys rejected; name validation,
 //!   expansion (`relative`, `/absolute`, `~/private`) and remapping;
+//! - [`fs`]: re-exported from `ros_config` too: [`fs::write_durably`], the durable, atomic file
+//!   replacement every node writes its state with;
 //! - [`qos`]: the project's QoS profiles and which topic uses which;
 //! - [`clock`]: the [`Clock`] that node logic takes (wall clock, or `/clock` under
 //!   `use_sim_time`);
@@ -62,7 +64,7 @@ pub use node::{
     message_type_name, parse_domain_id, shutdown_signal,
 };
 pub use ros_config::{
-    NameResolver, NodeParams, ParamFile, ParamValue, RosArgs, args, names, params,
+    NameResolver, NodeParams, ParamFile, ParamValue, RosArgs, args, fs, names, params,
 };
 /// The ros2-client crate this one is built on, for what [`RosNode`] does not wrap.
 pub use ros2_client;
