@@ -1,7 +1,7 @@
 //! Learner checkpoints: the whole learner state (configuration, policies, sample window, episodes
 //! of the iteration in progress, random generator, iteration count, last dual solution) as one
-//! versioned JSON document, written atomically (temporary file, fsync, rename, fsync of the
-//! directory), so a crash leaves either the old or the new checkpoint, never a torn one.
+//! versioned JSON document, written with `ros_config::fs::write_durably`, so a crash or a power
+//! loss leaves either the old or the new checkpoint, never a torn one.
 //!
 //! Format `hockey-hireps/learner-checkpoint` version 1: `{"format": ..., "version": 1,
 //! "learner": {...}}`. Floats are written and read back bit-exactly, so a resumed learner makes the
@@ -11,9 +11,9 @@
 //! same functions, so it survives a crash in the same way.
 
 use crate::hireps::Hireps;
+use ros_config::fs::write_durably;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -91,9 +91,9 @@ pub(crate) fn corrupt(path: &Path, message: impl ToString) -> CheckpointError {
     }
 }
 
-/// Writes `{"format": format, "version": version, ...body}` to `path` atomically (temporary
-/// file, fsync, rename, fsync of the directory). Every checkpoint of the crate goes through here,
-/// so all of them survive a crash in the same way.
+/// Writes `{"format": format, "version": version, ...body}` to `path` with [`write_durably`].
+/// Every checkpoint of the crate goes through here, so all of them survive a crash in the same
+/// way.
 pub(crate) fn save_document<T: Serialize>(
     path: &Path,
     format: &'static str,
@@ -106,18 +106,7 @@ pub(crate) fn save_document<T: Serialize>(
         body,
     })
     .map_err(|e| corrupt(path, format!("cannot serialise: {e}")))?;
-    let temporary = path.with_extension("tmp");
-    let mut file = std::fs::File::create(&temporary).map_err(io(&temporary))?;
-    file.write_all(&text).map_err(io(&temporary))?;
-    file.sync_all().map_err(io(&temporary))?;
-    drop(file);
-    std::fs::rename(&temporary, path).map_err(io(path))?;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::File::open(dir)
-            .and_then(|d| d.sync_all())
-            .map_err(io(dir))?;
-    }
-    Ok(())
+    write_durably(path, text).map_err(io(path))
 }
 
 /// Reads a document written by [`save_document`]: the header first (another format or version
