@@ -9,11 +9,12 @@
 //! restarts and crashes, until a `{data: false}` arrives. An unreadable or unknown file counts
 //! as engaged (fail safe); a missing one as released (the first start).
 //!
-//! The file holds one word, `engaged` or `released`, written to a temporary file, synced and
-//! renamed over the old one, so a crash leaves either the old or the new word.
+//! The file holds one word, `engaged` or `released`, written with
+//! `ros_config::fs::write_durably`, so a crash or a power loss leaves either the old or the new
+//! word.
 
+use ros_config::fs::write_durably;
 use std::ffi::OsString;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 const ENGAGED: &str = "engaged";
@@ -114,19 +115,14 @@ impl SafetyLatch {
         }
     }
 
-    /// Records `engaged` durably (temporary file, sync, rename), creating the directory.
+    /// Records `engaged` with [`write_durably`], creating the directory.
     pub fn store(&self, engaged: bool) -> Result<(), LatchError> {
         let write = || -> std::io::Result<()> {
             if let Some(dir) = self.path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)?;
             }
-            let mut temporary = self.path.clone().into_os_string();
-            temporary.push(".tmp");
-            let temporary = PathBuf::from(temporary);
-            let mut file = std::fs::File::create(&temporary)?;
-            writeln!(file, "{}", if engaged { ENGAGED } else { RELEASED })?;
-            file.sync_all()?;
-            std::fs::rename(&temporary, &self.path)
+            let word = if engaged { ENGAGED } else { RELEASED };
+            write_durably(&self.path, format!("{word}\n"))
         };
         write().map_err(|source| LatchError::Write {
             path: self.path.clone(),
