@@ -27,6 +27,7 @@ use hockey_msgs::msg::{
 };
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
 use learner::ProblemShape;
+use ros_common::fs::write_durably;
 use ros_common::ros2_client::{Publisher, Subscription};
 use ros_common::service::{ServiceClient, create_client};
 use ros_common::{Clock, RosArgs, RosNode, qos};
@@ -125,18 +126,16 @@ pub fn journalled_results(path: &Path) -> Vec<EpisodeResult> {
         .unwrap_or_default()
 }
 
-/// Replaces the progress file atomically (write a temporary file, then rename): a crash leaves
-/// the old or the new progress, never a torn one.
+/// Replaces the progress file with [`write_durably`]: a crash or a power loss leaves the
+/// old or the new progress, never a torn one.
 fn save_progress(path: &Path, seed: u64, progress: Progress) -> anyhow::Result<()> {
     let file = ProgressFile {
         format: PROGRESS_FORMAT.into(),
         seed,
         progress,
     };
-    let temporary = path.with_extension("tmp");
-    std::fs::write(&temporary, serde_json::to_string(&file)?)
-        .with_context(|| format!("writing {}", temporary.display()))?;
-    std::fs::rename(&temporary, path).with_context(|| format!("replacing {}", path.display()))
+    write_durably(path, serde_json::to_string(&file)?)
+        .with_context(|| format!("replacing {}", path.display()))
 }
 
 /// One subscription's messages, forwarded into the manager's inbox as they arrive.
