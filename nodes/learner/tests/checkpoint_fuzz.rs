@@ -1,6 +1,7 @@
 //! The checkpoint reader under corruption (proptest): a checkpoint with random edits either
 //! loads into a learner that then works (decides and learns without panicking), or is refused
-//! with an error. Cases: 256 per property (`PROPTEST_CASES` overrides).
+//! with an error; a truncated checkpoint is always refused as corrupt. Cases: 256 per property
+//! (`PROPTEST_CASES` overrides).
 
 mod common;
 
@@ -8,7 +9,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use learner::Hireps;
+use learner::{CheckpointError, Hireps};
 use proptest::prelude::*;
 
 use common::SHAPE;
@@ -92,11 +93,71 @@ proptest! {
         load_and_use(&bytes, "edited.json")?;
     }
 
-    /// Truncated files (a crash mid-write without the atomic rename).
+    /// Truncated files (a crash mid-write without the atomic rename): every cut short of the
+    /// whole file.
     #[test]
     fn truncated_checkpoints_are_refused(cut in any::<prop::sample::Index>()) {
         let bytes = &saved().0;
         let cut = cut.index(bytes.len());
-        load_and_use(&bytes[..cut], "truncated.json")?;
+        assert_refused_as_truncated(&bytes[..cut], "truncated.json")?;
+    }
+}
+
+/// Loads `bytes`, a proper prefix of the checkpoint, and checks that it is refused as
+/// [`CheckpointError::Corrupt`] at its very end. A checkpoint is one line of JSON, a single
+/// object without trailing whitespace, so no proper prefix is a complete JSON document: none
+/// can load, nor be taken for another format or version (the header is read from the whole
+/// text). serde_json says why in one of two ways: "EOF while parsing ...", or, for a number
+/// cut right after its `-`, `.`, `e` or exponent sign while the header read skips the body,
+/// "invalid number"; both at line 1, column `bytes.len()`.
+fn assert_refused_as_truncated(bytes: &[u8], name: &str) -> Result<(), TestCaseError> {
+    let path = saved().1.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    let cut = bytes.len();
+    match Hireps::load_checkpoint(&path) {
+        Ok(_) => Err(TestCaseError::fail(format!(
+            "the first {cut} of {} bytes loaded as a checkpoint",
+            saved().0.len()
+        ))),
+        Err(CheckpointError::Corrupt {
+            path: named,
+            message,
+        }) => {
+            prop_assert_eq!(&named, &path, "the error names another file");
+            let at_the_cut = format!(" at line 1 column {cut}");
+            let in_a_number = bytes.last().is_some_and(|b| b"-.eE+".contains(b));
+            prop_assert!(
+                message.ends_with(&at_the_cut)
+                    && (message.starts_with("EOF while parsing")
+                        || (in_a_number && message.starts_with("invalid number"))),
+                "the first {} bytes (ending {:?}): refused, but not for ending there: {}",
+                cut,
+                String::from_utf8_lossy(&bytes[cut.saturating_sub(12)..]),
+                message
+            );
+            Ok(())
+        }
+        Err(other) => Err(TestCaseError::fail(format!(
+            "the first {cut} bytes: refused as {other:?}, not as corrupt"
+        ))),
+    }
+}
+
+/// The untruncated checkpoint loads (so the refusals above are the truncation's doing), and
+/// every cut in its first and last 512 bytes is refused (the empty file, the header, the
+/// closing brackets), exhaustively where the property above samples.
+#[test]
+fn whole_checkpoint_loads_and_every_cut_near_its_ends_is_refused() {
+    let bytes = &saved().0;
+    let whole = saved().1.join("whole.json");
+    std::fs::write(&whole, bytes).unwrap();
+    Hireps::load_checkpoint(&whole).unwrap_or_else(|e| panic!("the saved checkpoint: {e}"));
+    assert!(
+        bytes.len() > 1024,
+        "a learner's checkpoint of {} bytes",
+        bytes.len()
+    );
+    for cut in (0..512).chain(bytes.len() - 512..bytes.len()) {
+        assert_refused_as_truncated(&bytes[..cut], "cut.json").unwrap_or_else(|e| panic!("{e}"));
     }
 }
