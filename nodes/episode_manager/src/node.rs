@@ -23,6 +23,7 @@ use hockey_msgs::std_msgs::Header;
 use learner::{Decision, EpisodeSample, HealthReport, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use robot_model::PlayArea;
 use robot_model::reward::{RewardZones, strike_reward};
 use serde::Deserialize;
 
@@ -336,6 +337,13 @@ pub enum RefereeSource {
     Tracker,
 }
 
+impl RefereeConfig {
+    /// The play area its two corners span.
+    pub fn play_area(&self) -> PlayArea {
+        PlayArea::from_corners(self.area_min_xy_m, self.area_max_xy_m)
+    }
+}
+
 impl Default for RefereeConfig {
     fn default() -> Self {
         Self {
@@ -417,9 +425,7 @@ impl TrackedStrike {
         {
             return None;
         }
-        let [x, y] = point_xy(&target.point);
-        let in_play = (config.area_min_xy_m[0]..=config.area_max_xy_m[0]).contains(&x)
-            && (config.area_min_xy_m[1]..=config.area_max_xy_m[1]).contains(&y);
+        let in_play = config.play_area().contains(point_xy(&target.point));
         Some(StrikeResult {
             header: Header {
                 stamp: newest,

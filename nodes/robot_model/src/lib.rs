@@ -10,12 +10,14 @@
 //! - [`Demonstration`]: the recorded hitting motion `params/demonstration.csv` and its omega
 //!   ([`demonstration`]).
 //! - [`reward`]: the task's rewards as pure functions, and the reward zones.
+//! - [`PlayArea`]: the rectangle a puck must stay in to be in play ([`area`]).
 //! - [`TrajectoryArm`]: the seam where a real arm replaces the simulator ([`arm`]).
 //! - [`camera`]: the Kinect v1 model: intrinsics ([`CameraInfo`]) and the default pose above
 //!   the floor.
 //! - [`assets`]: the URDF and the demonstration, compiled in.
 //! - [`ModelError`]: the one error type.
 
+pub mod area;
 pub mod arm;
 pub mod assets;
 pub mod camera;
@@ -25,6 +27,7 @@ pub mod kinematics;
 pub mod reward;
 pub mod trajectory;
 
+pub use area::PlayArea;
 pub use arm::TrajectoryArm;
 pub use camera::CameraInfo;
 pub use demonstration::Demonstration;

@@ -15,11 +15,14 @@ use std::path::Path;
 use ros_config::{NodeParams, ParamFile};
 use serde::{Deserialize, Serialize};
 
-use robot_model::ModelError;
 use robot_model::kinematics::JointVector;
 use robot_model::reward::RewardZones;
+use robot_model::{ModelError, PlayArea};
 
 use crate::error::SimError;
+
+/// The play area under its earlier name in this crate (robot_model's one [`PlayArea`]).
+pub use robot_model::PlayArea as AreaConfig;
 
 /// The ROS 2 node name whose parameter section holds this configuration.
 pub const NODE_NAME: &str = "simulator";
@@ -110,31 +113,10 @@ pub struct SceneConfig {
     /// Standard deviation of the target start per axis, m.
     pub target_start_std_dev_m: f64,
     /// The play area; a puck whose centre leaves it is out of play.
-    pub area: AreaConfig,
+    pub area: PlayArea,
     /// Joint positions of the arm between strikes, rad (A1..A7); every strike's trajectory
     /// starts here, and the arm is back here after every strike.
     pub arm_rest_positions_rad: JointVector,
-}
-
-/// An axis-aligned rectangle on the floor.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AreaConfig {
-    /// Smallest x, m.
-    pub x_min_m: f64,
-    /// Largest x, m.
-    pub x_max_m: f64,
-    /// Smallest y, m.
-    pub y_min_m: f64,
-    /// Largest y, m.
-    pub y_max_m: f64,
-}
-
-impl AreaConfig {
-    /// Whether the point lies inside the rectangle (its border included).
-    pub fn contains(&self, [x, y]: [f64; 2]) -> bool {
-        (self.x_min_m..=self.x_max_m).contains(&x) && (self.y_min_m..=self.y_max_m).contains(&y)
-    }
 }
 
 /// When a strike ends and how its puck paths are sampled.
