@@ -97,8 +97,15 @@ fn corrupt_and_incompatible_files_are_refused() {
         Hireps::load_checkpoint(&missing).unwrap_err(),
         CheckpointError::Io { .. }
     ));
-    assert!(
-        !path.with_extension("tmp").exists(),
-        "no temporary file left behind"
-    );
+    // The durable write's temporary files of this checkpoint (`.<name>.<pid>-<n>.tmp`) are all
+    // renamed away (the other test writes its own in the same directory meanwhile).
+    let directory = path.parent().expect("a checkpoint directory");
+    let prefix = format!(".{}.", path.file_name().unwrap().to_string_lossy());
+    let left: Vec<_> = std::fs::read_dir(directory)
+        .unwrap()
+        .filter_map(|entry| entry.ok())
+        .map(|entry| entry.file_name().to_string_lossy().into_owned())
+        .filter(|name| name.starts_with(&prefix) && name.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "temporary files left behind: {left:?}");
 }
