@@ -479,8 +479,9 @@ proptest::proptest! {
         ..proptest::prelude::ProptestConfig::default()
     })]
 
-    /// Random edits of the journal: the node resumes and answers, or refuses with an error;
-    /// it never panics.
+    /// Random edits of the journal: the node resumes and answers (a new or repeated decision,
+    /// or, when an edit moved the journalled episode past the request's, refuses it as stale),
+    /// or refuses the journal as corrupt, naming it and the line; it never panics.
     #[test]
     fn an_edited_journal_resumes_or_is_refused(
         edits in proptest::collection::vec((proptest::prelude::any::<proptest::sample::Index>(),
@@ -499,11 +500,21 @@ proptest::proptest! {
         }
         let journal = PathBuf::from(&config.checkpoint_dir).join(DECISION_JOURNAL_FILE);
         std::fs::write(&journal, &bytes).unwrap();
-        let outcome = std::panic::catch_unwind(|| {
-            if let Ok(mut node) = LearnerNode::new(config.clone()) {
-                let _ = node.on_decision_request(request, stamp(1));
+        let outcome = std::panic::catch_unwind(|| match LearnerNode::new(config.clone()) {
+            Ok(mut node) => match node.on_decision_request(request, stamp(1)) {
+                Ok(Answer::Decided(_) | Answer::Repeated(_)) | Err(NodeError::Stale { .. }) => {
+                    Ok(())
+                }
+                other => Err(format!("resumed, but answered {other:?}")),
+            },
+            Err(NodeError::Checkpoint(CheckpointError::Corrupt { path, message }))
+                if path == journal && message.starts_with("line ") =>
+            {
+                Ok(())
             }
+            Err(e) => Err(format!("refused, but not as a corrupt journal line: {e}")),
         });
-        proptest::prop_assert!(outcome.is_ok(), "an edited journal made the node panic");
+        let outcome = outcome.map_err(|_| "an edited journal made the node panic".to_owned());
+        proptest::prop_assert!(matches!(outcome, Ok(Ok(()))), "{:?}", outcome);
     }
 }
