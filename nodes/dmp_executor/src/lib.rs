@@ -23,7 +23,8 @@
 //!
 //! # Equations
 //!
-//! Names as in `hireps-notes.md`. Per joint, with duration `T` and time constant `tau = T`:
+//! Names as in `docs/hireps.md`, which also has the learner's side. Per joint, with duration `T`
+//! and time constant `tau = T`:
 //!
 //! ```text
 //! phase:            tau * x'  = -alpha_x * x,  x(0) = 1        =>  x(t) = exp(-alpha_x t / T)

@@ -11,8 +11,8 @@
 //!     + eta_{K+1} eps + eta_{K+1} log(Z_{K+1} / N)
 //! ```
 //!
-//! (the time-indexed dual of the paper's appendix, as the README's learner section states it).
-//! Everything is computed in log space with a max shift.
+//! (the time-indexed dual of the paper's appendix; `docs/hireps.md` states it with its gradient
+//! and the numerics). Everything is computed in log space with a max shift.
 
 use crate::solver::{SolverOptions, minimise};
 use nalgebra::DMatrix;

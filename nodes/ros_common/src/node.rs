@@ -1,7 +1,7 @@
 //! The DDS side: [`RosNode`], one ros2-client node on its own context, with resolved names,
 //! parameters, a spinner and a clock; and [`shutdown_signal`].
 //!
-//! Per ros2-notes (measured with ros2-client 0.12.1 here): each node gets its own `Context`
+//! Measured with ros2-client 0.12.1 here (docs/dds-notes.md): each node gets its own `Context`
 //! (several nodes on one context lose match events), `ROS_DOMAIN_ID` is read here because
 //! `Context::new()` ignores it, and the spinner runs on tokio because parameter services,
 //! graph events and `wait_for_*` need it.
@@ -67,7 +67,7 @@ pub fn domain_id_from_env() -> Result<u16> {
 }
 
 /// ros2-client's type name for `M`, checked against [`RosMessage::DDS_TYPE`]: a wrong DDS type
-/// name still matches on the topic name but delivers nothing (ros2-notes).
+/// name still matches on the topic name but delivers nothing.
 pub fn message_type_name<M: RosMessage>() -> Result<MessageTypeName> {
     let type_name = MessageTypeName::new(M::PACKAGE, M::NAME);
     let dds = type_name.dds_msg_type();

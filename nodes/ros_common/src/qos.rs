@@ -12,7 +12,7 @@
 //! | `depth/image_raw`, `depth/camera_info`, ground-truth puck poses | [`sensor_data()`] | high-rate streams: a late frame is worthless, so no retransmission; matches best-effort and reliable drivers |
 //! | puck state from the tracker | [`reliable`]`(10)` | the episode loop decides on it (at rest, zone): no sample may be dropped |
 //! | strike and episode results, learner and executor status | [`results()`] | like commands, but a burst must not overwrite a result the reader has not taken yet, and a late reader gets the recent history |
-//! | primitive parameters, decision requests, node status | [`commands()`] | one message per decision; the first volatile sample after matching was seen lost with ros2-client (ros2-notes), transient-local re-sends the last one to a reader that matches late. Use it on both sides, and carry the step/episode index so a repeat is recognisable |
+//! | primitive parameters, decision requests, node status | [`commands()`] | one message per decision; the first volatile sample after matching was seen lost with ros2-client (docs/dds-notes.md), transient-local re-sends the last one to a reader that matches late. Use it on both sides, and carry the step/episode index so a repeat is recognisable |
 //! | the executor's safety stop (subscribed) | [`safety_stop()`] | must match whatever an e-stop node publishes with (volatile, as `ros2 topic pub` and most e-stop nodes do, or transient-local; reliable or best-effort): only a best-effort volatile reader matches all four. It stays engaged across restarts by a latch file, not by durability |
 
 use ros2_client::QosProfile;

@@ -4,8 +4,8 @@
 //! ros2-client's service endpoints take their own `Message` trait, which hockey_msgs' types
 //! cannot implement here (orphan rule), so requests and responses travel in [`Wire`], a
 //! transparent wrapper: the CDR bytes are the message's own. The mapping is
-//! `ServiceMapping::Enhanced` (rmw_fastrtps, Jazzy's default; ros2-notes: a Cyclone client can
-//! call such a server, and Rust-Rust calls take 0.3-0.7 ms).
+//! `ServiceMapping::Enhanced` (rmw_fastrtps, Jazzy's default; measured here: a Cyclone client
+//! can call such a server, and Rust-Rust calls take 0.3-0.7 ms).
 
 use std::time::Duration;
 
@@ -187,9 +187,9 @@ where
         self.client.wait_for_service(node.ros_node()).await;
     }
 
-    /// Sends `request` and waits up to `timeout` for its response. ros2-notes: the first
-    /// request right after matching was seen lost against a Cyclone server, so a caller that
-    /// must succeed retries on a timeout.
+    /// Sends `request` and waits up to `timeout` for its response. The first request right
+    /// after matching was seen lost against a Cyclone server (docs/dds-notes.md), so a caller
+    /// that must succeed retries on a timeout.
     pub async fn call(&self, request: S::Request, timeout: Duration) -> Result<S::Response> {
         match tokio::time::timeout(timeout, self.client.async_call_service(Wire(request))).await {
             Ok(Ok(Wire(response))) => Ok(response),

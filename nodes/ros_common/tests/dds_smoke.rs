@@ -58,7 +58,7 @@ async fn point_stamped_on_a_remapped_topic() -> anyhow::Result<()> {
             z: 0.0125,
         },
     };
-    // Never assume the first sample arrives (ros2-notes): publish until one does.
+    // Never assume the first sample arrives (docs/dds-notes.md): publish until one does.
     let message = sent.clone();
     let publishing = tokio::spawn(async move {
         loop {

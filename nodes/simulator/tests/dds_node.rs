@@ -83,7 +83,7 @@ async fn reset_and_strike_over_dds_match_the_in_process_world() -> anyhow::Resul
         episode: EPISODE,
         ..ResetPuckRequest::default()
     };
-    // ros2-notes: a first request right after matching can be lost; retry on a timeout.
+    // A first request right after matching can be lost (docs/dds-notes.md): retry on a timeout.
     let mut response = None;
     for _ in 0..5 {
         match reset.call(request, Duration::from_secs(3)).await {
