@@ -10,6 +10,8 @@ use crate::gaussian::{
 };
 use crate::policy::{Gating, OptionPolicy, StepPolicy, linear_mean};
 use crate::sample::{EpisodeSample, ProblemShape};
+// The learner's modules take the decision from here with the health report.
+pub(crate) use episode_loop::Decision;
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -100,15 +102,6 @@ impl InitialPolicy {
                 .map(|_| covariance.as_slice().to_vec()),
         })
     }
-}
-
-/// One decision: the option o and the primitive parameters omega it produced.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Decision {
-    /// The option that was chosen.
-    pub option: usize,
-    /// The primitive parameters.
-    pub omega: Vec<f64>,
 }
 
 /// The learner's health after one update: the signals to watch.
