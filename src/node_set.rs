@@ -104,13 +104,11 @@ impl NodeLaunch {
     }
 
     /// Adds every leaf of `config` as a parameter `prefix.key.subkey` (a configuration struct
-    /// given to a node as its parameter group).
+    /// given to a node as its parameter group), as [`ros_common::params::to_params`] writes
+    /// them: the node reads them back into the same struct.
     pub fn param_group(mut self, prefix: &str, config: &impl serde::Serialize) -> Result<Self> {
-        let value = serde_json::to_value(config)?;
-        if !value.is_object() {
-            bail!("the {prefix} configuration is not a group of parameters");
-        }
-        flatten_into(prefix, &value, &mut self.params)?;
+        self.params
+            .extend(ros_common::params::to_params(prefix, config)?);
         Ok(self)
     }
 
@@ -136,59 +134,6 @@ impl NodeLaunch {
         }
         args
     }
-}
-
-/// The leaves of a JSON value as typed parameters, nested keys joined by dots.
-fn flatten_into(
-    name: &str,
-    value: &serde_json::Value,
-    params: &mut Vec<(String, ParamValue)>,
-) -> Result<()> {
-    use serde_json::Value;
-    let typed = match value {
-        Value::Object(map) => {
-            for (key, value) in map {
-                flatten_into(&format!("{name}.{key}"), value, params)?;
-            }
-            return Ok(());
-        }
-        Value::Bool(b) => Some(ParamValue::Bool(*b)),
-        Value::Number(n) if n.is_f64() => n.as_f64().map(ParamValue::Double),
-        Value::Number(n) => n.as_i64().map(ParamValue::Integer),
-        Value::String(s) => Some(ParamValue::String(s.clone())),
-        Value::Array(items) => array_param(items),
-        Value::Null => None,
-    };
-    let Some(typed) = typed else {
-        bail!(
-            "parameter {name} = {value} has no ROS 2 parameter type (a list must be non-empty \
-             and of one type)"
-        );
-    };
-    params.push((name.to_owned(), typed));
-    Ok(())
-}
-
-/// A JSON list as a ROS 2 array parameter: non-empty, every item of one type.
-fn array_param(items: &[serde_json::Value]) -> Option<ParamValue> {
-    fn all<T>(
-        items: &[serde_json::Value],
-        one: impl Fn(&serde_json::Value) -> Option<T>,
-    ) -> Option<Vec<T>> {
-        items.iter().map(one).collect()
-    }
-    if items.is_empty() {
-        return None;
-    }
-    all(items, |v| {
-        v.as_number()
-            .filter(|n| n.is_f64())
-            .and_then(|n| n.as_f64())
-    })
-    .map(ParamValue::DoubleArray)
-    .or_else(|| all(items, serde_json::Value::as_i64).map(ParamValue::IntegerArray))
-    .or_else(|| all(items, serde_json::Value::as_bool).map(ParamValue::BoolArray))
-    .or_else(|| all(items, |v| v.as_str().map(str::to_owned)).map(ParamValue::StringArray))
 }
 
 /// One child node: how to start it again, and how often it was.
@@ -671,7 +616,7 @@ mod tests {
             .param_group("hireps", &config)
             .expect("a plain struct is a group");
         let (params, _) = read_back(&launch);
-        // In key order, as serde_json's map keeps them.
+        // In name order, as to_params writes them.
         assert_eq!(
             params,
             [

@@ -48,6 +48,10 @@
 //! `use_sim_time` is always accepted at the top level (see [`NodeParams::use_sim_time`]). An
 //! integer is accepted where a float is expected (`friction: 1`); rclcpp would refuse it.
 //!
+//! [`to_params`] is the way back: a configuration struct as the parameters of one group
+//! (`hireps.epsilon`, ...), which a launcher passes to a node as `-p` rules and the node reads
+//! into the same struct.
+//!
 //! The deserializer is written by hand (`params/de.rs`) rather than as a value tree fed to the
 //! derived `Deserialize` through `serde_path_to_error`. That pair would give the dotted path of
 //! a bad value (its file and line could then be looked up by name), and serde's own number
@@ -70,6 +74,7 @@
 //! `yes` would be a string and `"42"` would be indistinguishable from `42` after loading.
 
 mod de;
+mod ser;
 mod yaml;
 
 use std::collections::BTreeMap;
@@ -81,6 +86,7 @@ use serde::de::DeserializeOwned;
 use crate::args::RosArgs;
 use crate::error::{Error, Result};
 
+pub use ser::to_params;
 pub(crate) use yaml::parse_value;
 
 /// A ROS 2 parameter value, with the types a parameter file or `-p` rule can give
