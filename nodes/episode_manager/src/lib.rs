@@ -7,10 +7,10 @@ pub mod node;
 #[cfg(feature = "ros")]
 pub mod ros;
 
-use learner::{
-    Decision, EpisodeSample, Episodic, HealthReport, Hireps, Learner, LearnerError, ProblemShape,
-};
-use rand::SeedableRng;
+// The loop's world side lives in episode_loop; re-exported while the node and the launcher
+// name it from here.
+pub use episode_loop::{Task, TaskError, Transition, episode_rng};
+use learner::{Decision, EpisodeSample, Episodic, HealthReport, Hireps, Learner, LearnerError};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -52,47 +52,11 @@ impl EpisodeError {
     }
 }
 
-/// Why a task could not reset its world or run a step: that episode is lost, the run goes on.
-#[derive(Debug, Error)]
-#[non_exhaustive]
-pub enum TaskError {
-    /// The world itself (the simulator, an arm, a camera) refused or failed; its own error.
-    #[error(transparent)]
-    World(Box<dyn std::error::Error + Send + Sync>),
-    /// Another node did not answer in time, or answered what cannot be used.
-    #[error(transparent)]
-    Remote(#[from] node::RemoteError),
-}
-
-impl TaskError {
-    /// The world's own error (or its message).
-    pub fn world(error: impl Into<Box<dyn std::error::Error + Send + Sync>>) -> Self {
-        TaskError::World(error.into())
+/// A remote failure loses only its episode, as the world's own would.
+impl From<node::RemoteError> for TaskError {
+    fn from(error: node::RemoteError) -> Self {
+        TaskError::remote(error)
     }
-}
-
-/// What executing one primitive did.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Transition {
-    /// The step reward R_k.
-    pub reward: f64,
-    /// The state after the primitive, s_{k+1}.
-    pub next_state: Vec<f64>,
-}
-
-/// A sequential motor task with K decision steps.
-pub trait Task {
-    /// K, the state and the parameter dimensions.
-    fn shape(&self) -> ProblemShape;
-    /// Told the index of the episode that the next [`Task::reset`] starts (for labels, e.g. of
-    /// messages to a remote world); most tasks need not know.
-    fn begin_episode(&mut self, _episode: u64) {}
-    /// Starts an episode and returns s_1; all randomness of the episode comes from `rng`.
-    fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, TaskError>;
-    /// Executes the primitive with parameters `omega` at step `k` (0-based).
-    fn step(&mut self, k: usize, omega: &[f64]) -> Result<Transition, TaskError>;
-    /// The final reward r(s_{K+1}).
-    fn final_reward(&self, final_state: &[f64]) -> f64;
 }
 
 /// The decision maker of the loop: the learner in process, or a transport to a remote one.
@@ -135,14 +99,6 @@ impl Policy for Learner {
     fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
         Ok(Learner::record(self, episode)?)
     }
-}
-
-/// The random generator of episode `episode` of a run with seed `seed`: independent of every
-/// other episode, so a run over DDS, a resumed run and an in-process run see the same worlds.
-pub fn episode_rng(seed: u64, episode: u64) -> ChaCha8Rng {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    rng.set_stream(episode + 1);
-    rng
 }
 
 /// Plays one episode of `task` with `policy` and returns the sample (not yet recorded).
