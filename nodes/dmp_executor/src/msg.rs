@@ -6,20 +6,23 @@
 //! executes, it runs [`round_trip_times`] of the planned trajectory: the times a reader of the
 //! message gets, bit for bit.
 
-use hockey_msgs::builtin_interfaces::{Duration, Time};
+use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::std_msgs::Header;
-use hockey_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
+use hockey_msgs::trajectory_msgs::JointTrajectory;
+use robot_model::ModelError;
+use robot_model::trajectory::{time_from_start, write_points};
 use serde::{Deserialize, Serialize};
 
 use crate::{DmpError, JointLimits, Trajectory};
 
 /// Why a trajectory cannot become a message.
-#[derive(Clone, Debug, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum MsgError {
-    /// A time is not finite or beyond the `i32` seconds of `builtin_interfaces/Duration`.
-    #[error("time {0} s does not fit a builtin_interfaces/Duration")]
-    TimeOutOfRange(f64),
+    /// A time the message cannot carry (negative, not finite, or beyond the `i32` seconds of
+    /// `builtin_interfaces/Duration`): robot_model's one rule, [`time_from_start`].
+    #[error(transparent)]
+    Time(#[from] ModelError),
     /// The joint names do not match the trajectory's joints.
     #[error("{names} joint names for a trajectory of {joints} joints")]
     JointNames {
@@ -33,17 +36,11 @@ pub enum MsgError {
     Trajectory(#[from] DmpError),
 }
 
-/// Seconds as a `builtin_interfaces/Duration`, rounded to the nearest nanosecond: the one
-/// conversion of a planned time to the wire.
-pub fn duration_from_secs(secs: f64) -> Result<Duration, MsgError> {
-    Duration::from_secs_f64(secs).ok_or(MsgError::TimeOutOfRange(secs))
-}
-
-/// The seconds a reader of the message gets for `secs`: [`duration_from_secs`], then
+/// The seconds a reader of the message gets for `secs`: [`time_from_start`], then
 /// `sec + nanosec * 1e-9`. Idempotent, so the message of a round-tripped trajectory carries the
 /// same durations as that of the original.
 pub fn wire_secs(secs: f64) -> Result<f64, MsgError> {
-    Ok(duration_from_secs(secs)?.as_secs_f64())
+    Ok(time_from_start(secs)?.as_secs_f64())
 }
 
 /// `trajectory` with every time replaced by [`wire_secs`] of it.
@@ -57,7 +54,7 @@ pub fn round_trip_times(trajectory: Trajectory) -> Result<Trajectory, MsgError> 
 }
 
 /// Why a planned trajectory is not sent: see [`as_sent`].
-#[derive(Clone, Debug, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SendError {
     /// Its times do not fit the message.
@@ -81,7 +78,8 @@ pub fn as_sent(trajectory: Trajectory, limits: &JointLimits) -> Result<Trajector
 /// The message of `trajectory` for the joints `joint_names` (the trajectory's joint order):
 /// positions and velocities per point, accelerations and efforts empty (joint_trajectory_controller
 /// then interpolates cubically, as the simulator does), `time_from_start` by
-/// [`duration_from_secs`], and the given header stamp (zero: start on arrival).
+/// [`time_from_start`] (robot_model's one conversion, [`write_points`]), and the given header
+/// stamp (zero: start on arrival).
 pub fn to_joint_trajectory(
     trajectory: &Trajectory,
     joint_names: &[String],
@@ -108,17 +106,10 @@ pub fn write_joint_trajectory(
     }
     message.header = header(stamp);
     joint_names.clone_into(&mut message.joint_names);
-    message
-        .points
-        .resize_with(trajectory.n_samples(), JointTrajectoryPoint::default);
-    for (sent, point) in message.points.iter_mut().zip(trajectory.points()) {
-        point.positions.clone_into(&mut sent.positions);
-        point.velocities.clone_into(&mut sent.velocities);
-        sent.accelerations.clear();
-        sent.effort.clear();
-        sent.time_from_start = duration_from_secs(point.time)?;
-    }
-    Ok(())
+    let rows = trajectory
+        .points()
+        .map(|point| (point.time, point.positions, point.velocities));
+    Ok(write_points(rows, &mut message.points)?)
 }
 
 /// The trajectory without points that joint_trajectory_controller reads as "stop now and hold".
@@ -160,6 +151,7 @@ impl hockey_msgs::RosMessage for Bool {
 
 #[cfg(test)]
 mod tests {
+    use hockey_msgs::builtin_interfaces::Duration;
     use hockey_msgs::{Validate, cdr};
 
     use super::*;
@@ -207,26 +199,13 @@ mod tests {
 
     #[test]
     fn times_are_rounded_to_whole_nanoseconds() {
-        assert_eq!(
-            duration_from_secs(1.0 / 240.0).unwrap(),
-            Duration {
-                sec: 0,
-                nanosec: 4_166_667
-            }
-        );
-        assert_eq!(
-            duration_from_secs(2.5).unwrap(),
-            Duration {
-                sec: 2,
-                nanosec: 500_000_000
-            }
-        );
-        assert!(matches!(
-            duration_from_secs(f64::NAN),
-            Err(MsgError::TimeOutOfRange(t)) if t.is_nan()
-        ));
-        assert!(duration_from_secs(3e9).is_err());
         assert_eq!(wire_secs(1.0 / 240.0).unwrap(), 4_166_667.0 * 1e-9);
+        assert!(matches!(
+            wire_secs(f64::NAN),
+            Err(MsgError::Time(ModelError::TimeFromStart { time })) if time.is_nan()
+        ));
+        let e = wire_secs(3e9).unwrap_err();
+        assert!(e.to_string().starts_with("time 3000000000 s "), "{e}");
     }
 
     #[test]

@@ -78,6 +78,16 @@ pub enum ModelError {
         /// The time stamp it must exceed (the previous point's, or 0 for the first).
         previous: f64,
     },
+    /// A trajectory time that no `trajectory_msgs/JointTrajectoryPoint` can carry as its
+    /// `time_from_start` (see [`crate::trajectory::time_from_start`]).
+    #[error(
+        "time {time} s is no time from start: it must be finite, at least 0 s and below 2^31 s \
+         (the i32 seconds of builtin_interfaces/Duration)"
+    )]
+    TimeFromStart {
+        /// The offending time, s.
+        time: f64,
+    },
     /// A commanded joint position is outside the URDF position limits.
     #[error(
         "trajectory point {point}: joint {joint} position {value} rad is outside [{lower}, {upper}]"

@@ -1,5 +1,12 @@
 //! Timed joint trajectories, as a `trajectory_msgs/JointTrajectory` carries them: time stamps
-//! from the start of the motion, joint positions and optionally joint velocities.
+//! from the start of the motion, joint positions and optionally joint velocities; and the one
+//! conversion of trajectory points into that message ([`write_points`], with the one rule for
+//! times it cannot carry, [`time_from_start`]), for this crate's [`JointTrajectory`] and the
+//! DMP executor's planned trajectories alike.
+
+use hockey_msgs::builtin_interfaces::Duration;
+use hockey_msgs::std_msgs::Header;
+use hockey_msgs::trajectory_msgs::{JointTrajectory as JointTrajectoryMsg, JointTrajectoryPoint};
 
 use crate::error::ModelError;
 use crate::kinematics::{JOINT_COUNT, JointVector, RobotModel};
@@ -8,8 +15,47 @@ use crate::kinematics::{JOINT_COUNT, JointVector, RobotModel};
 /// rejected for rounding.
 const VELOCITY_LIMIT_SLACK: f64 = 1e-6;
 
+/// A trajectory time (s from the start of the motion) as the `time_from_start` of a
+/// `trajectory_msgs/JointTrajectoryPoint`, rounded to the nearest nanosecond.
+///
+/// The one rule for a time the message cannot carry: a time that is not finite, is negative,
+/// or rounds to 2^31 s or more (beyond the `i32` seconds of `builtin_interfaces/Duration`) is
+/// invalid input, an error that names it, never clamped.
+pub fn time_from_start(time_s: f64) -> Result<Duration, ModelError> {
+    let invalid = ModelError::TimeFromStart { time: time_s };
+    if time_s.is_nan() || time_s < 0.0 {
+        return Err(invalid);
+    }
+    Duration::from_secs_f64(time_s).ok_or(invalid)
+}
+
+/// Writes one message point per `(time_s, positions, velocities)` row into `points`, reusing
+/// their allocations (a sender of one trajectory after another allocates nothing per point):
+/// positions and velocities as given (no velocities: an empty slice), accelerations and efforts
+/// empty, `time_from_start` by [`time_from_start`]. On error `points` is partly written.
+pub fn write_points<'a>(
+    rows: impl IntoIterator<Item = (f64, &'a [f64], &'a [f64])>,
+    points: &mut Vec<JointTrajectoryPoint>,
+) -> Result<(), ModelError> {
+    let mut written = 0;
+    for (time_s, positions, velocities) in rows {
+        if written == points.len() {
+            points.push(JointTrajectoryPoint::default());
+        }
+        let point = &mut points[written];
+        positions.clone_into(&mut point.positions);
+        velocities.clone_into(&mut point.velocities);
+        point.accelerations.clear();
+        point.effort.clear();
+        point.time_from_start = time_from_start(time_s)?;
+        written += 1;
+    }
+    points.truncate(written);
+    Ok(())
+}
+
 /// A validated timed joint trajectory (finite values, [`JOINT_COUNT`] joints, strictly increasing
-/// times starting at or after 0 s).
+/// times starting at or after 0 s, each a [`time_from_start`] a message can carry).
 ///
 /// Between points it is interpolated by cubic Hermite segments when velocities are given and
 /// linearly otherwise. Before the first point it holds the first position; after the last it
@@ -73,6 +119,8 @@ impl JointTrajectory {
             }
             previous = time;
         }
+        // The times increase, so the last is the one that might not fit a message.
+        time_from_start(previous)?;
         let positions = joint_rows(&times, positions, "position")?;
         let velocities = velocities
             .map(|rows| joint_rows(&times, rows, "velocity"))
@@ -97,6 +145,25 @@ impl JointTrajectory {
     /// Joint velocities per point, rad/s, if given.
     pub fn velocities(&self) -> Option<&[JointVector]> {
         self.velocities.as_deref()
+    }
+
+    /// The trajectory as the arm topic carries it, for the joints `joint_names` (chain
+    /// order): [`write_points`] of its points (velocities when it has them), a zero header
+    /// stamp (start on arrival).
+    pub fn to_msg(&self, joint_names: Vec<String>) -> JointTrajectoryMsg {
+        let rows = self.times.iter().zip(&self.positions).enumerate();
+        let rows = rows.map(|(point, (&time, positions))| {
+            let velocities = self.velocities.as_ref().map_or(&[][..], |v| &v[point][..]);
+            (time, &positions[..], velocities)
+        });
+        let mut message = JointTrajectoryMsg {
+            header: Header::default(),
+            joint_names,
+            points: Vec::with_capacity(self.times.len()),
+        };
+        write_points(rows, &mut message.points)
+            .expect("the times were checked with time_from_start when the trajectory was built");
+        message
     }
 
     /// Time of the last point, s: when the arm has finished the motion.
@@ -265,6 +332,75 @@ mod tests {
 
     fn rows(rows: &[[f64; JOINT_COUNT]]) -> Vec<Vec<f64>> {
         rows.iter().map(|row| row.to_vec()).collect()
+    }
+
+    #[test]
+    fn a_time_from_start_is_rounded_to_the_nanosecond_or_an_error_naming_it() {
+        let duration = |sec, nanosec| Duration { sec, nanosec };
+        assert_eq!(
+            time_from_start(1.0 / 240.0).unwrap(),
+            duration(0, 4_166_667)
+        );
+        assert_eq!(time_from_start(2.5).unwrap(), duration(2, 500_000_000));
+        assert_eq!(time_from_start(0.0).unwrap(), duration(0, 0));
+        let late = f64::from(i32::MAX) + 0.5;
+        assert_eq!(
+            time_from_start(late).unwrap(),
+            duration(i32::MAX, 500_000_000)
+        );
+        // Longer than a Duration holds, negative (however little), or not a number at all:
+        // invalid, not clamped.
+        for bad in [2.0_f64.powi(31), 3e9, -1e-12, -1.0, f64::NAN, f64::INFINITY] {
+            let error = time_from_start(bad).unwrap_err();
+            assert!(
+                matches!(error, ModelError::TimeFromStart { time } if time.to_bits() == bad.to_bits()),
+                "{bad}: {error:?}"
+            );
+            assert!(
+                error.to_string().starts_with(&format!("time {bad} s ")),
+                "{error}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_message_carries_the_points_and_reuses_its_allocations() {
+        let (zero, one) = ([0.0; JOINT_COUNT], [1.0; JOINT_COUNT]);
+        let names: Vec<String> = (1..=JOINT_COUNT).map(|j| format!("j{j}")).collect();
+        let with_velocities = JointTrajectory::new(
+            vec![0.0, 0.5],
+            &rows(&[zero, one]),
+            Some(&rows(&[one, zero])),
+        )
+        .unwrap();
+        let message = with_velocities.to_msg(names.clone());
+        assert_eq!(message.joint_names, names);
+        assert_eq!(message.header, Header::default());
+        assert_eq!(message.points.len(), 2);
+        assert_eq!(message.points[1].positions, one);
+        assert_eq!(message.points[0].velocities, one);
+        assert_eq!(message.points[1].time_from_start.nanosec, 500_000_000);
+        assert!(message.points[1].accelerations.is_empty());
+        let without = JointTrajectory::new(vec![0.25], &rows(&[one]), None).unwrap();
+        assert!(
+            without.to_msg(names.clone()).points[0]
+                .velocities
+                .is_empty()
+        );
+
+        // An earlier, longer message with accelerations is rewritten as a new one.
+        let mut points = message.points.clone();
+        points[0].accelerations = vec![1.0; JOINT_COUNT];
+        write_points([(0.25, &one[..], &[][..])], &mut points).unwrap();
+        assert_eq!(points, without.to_msg(names).points);
+        let bad = write_points([(-1.0, &one[..], &[][..])], &mut points);
+        assert!(matches!(bad, Err(ModelError::TimeFromStart { time: -1.0 })));
+        // A trajectory is checked with the same rule when it is built.
+        let too_long = JointTrajectory::new(vec![0.0, 3e9], &rows(&[zero, zero]), None);
+        assert!(matches!(
+            too_long,
+            Err(ModelError::TimeFromStart { time: 3e9 })
+        ));
     }
 
     #[test]

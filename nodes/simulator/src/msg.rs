@@ -13,7 +13,7 @@ use hockey_msgs::geometry_msgs::{Point, PointStamped};
 use hockey_msgs::msg::StrikeResult as StrikeResultMsg;
 use hockey_msgs::sensor_msgs::{CameraInfo as CameraInfoMsg, Image, JointState};
 use hockey_msgs::std_msgs::Header;
-use hockey_msgs::trajectory_msgs::{JointTrajectory as JointTrajectoryMsg, JointTrajectoryPoint};
+use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
 use robot_model::CameraInfo;
 use robot_model::kinematics::{JointVector, RobotModel};
 use robot_model::reward::strike_reward;
@@ -123,30 +123,11 @@ pub fn trajectory_from_msg(
 }
 
 /// A trajectory as the arm topic carries it, joints in URDF order, each time rounded to the
-/// nearest nanosecond (as a DMP executor sends it). Times beyond the `i32` seconds range of a
-/// `Duration` saturate.
+/// nearest nanosecond as a DMP executor sends it: robot_model's one conversion
+/// ([`JointTrajectory::to_msg`]). Every time of a [`JointTrajectory`] fits the message: its
+/// constructor applies the one rule for times ([`robot_model::trajectory::time_from_start`]).
 pub fn trajectory_to_msg(trajectory: &JointTrajectory, robot: &RobotModel) -> JointTrajectoryMsg {
-    let velocities = trajectory.velocities();
-    let points = trajectory
-        .times()
-        .iter()
-        .zip(trajectory.positions())
-        .enumerate()
-        .map(|(index, (&time, positions))| JointTrajectoryPoint {
-            positions: positions.to_vec(),
-            velocities: velocities.map(|v| v[index].to_vec()).unwrap_or_default(),
-            time_from_start: Duration::from_secs_f64(time).unwrap_or(Duration {
-                sec: i32::MAX,
-                nanosec: 999_999_999,
-            }),
-            ..JointTrajectoryPoint::default()
-        })
-        .collect();
-    JointTrajectoryMsg {
-        header: Header::default(),
-        joint_names: robot.joint_names().map(str::to_owned).collect(),
-        points,
-    }
+    trajectory.to_msg(robot.joint_names().map(str::to_owned).collect())
 }
 
 /// The arm's joint state (URDF joint order), positions in rad and velocities in rad/s.
