@@ -1,7 +1,7 @@
 //! The nodes that need the robot but not the physics build without it: dmp_executor,
 //! episode_manager and puck_tracker (default features, so with their DDS runners) have neither
 //! rapier3d nor the simulator among their normal dependencies, and robot_model has neither the
-//! physics nor DDS. Read from `cargo tree --offline` (the lock file and the local registry
+//! physics nor DDS; the episode loop has neither the learner nor DDS. Read from `cargo tree --offline` (the lock file and the local registry
 //! cache; no network, no build).
 
 use std::collections::BTreeSet;
@@ -66,6 +66,19 @@ fn robot_model_has_neither_physics_nor_dds() {
         assert!(
             !names.contains(unwanted),
             "robot_model depends on {unwanted} (cargo tree -e normal -p robot_model -i {unwanted})"
+        );
+    }
+}
+
+/// The episode loop is what the episode manager and the learner share: it links neither the
+/// learner nor DDS.
+#[test]
+fn the_episode_loop_has_neither_the_learner_nor_dds() {
+    let names = normal_dependencies("episode_loop");
+    for unwanted in ["learner", "ros2-client", "rustdds", "ros_common"] {
+        assert!(
+            !names.contains(unwanted),
+            "episode_loop depends on {unwanted} (cargo tree -e normal -p episode_loop -i {unwanted})"
         );
     }
 }
