@@ -428,3 +428,37 @@ impl Task for HockeyTask {
         f64::from(self.zone_reward(target))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The model-based learner imagines final rewards with its own copy of the zones (the
+    /// learner crate cannot see robot_model's): it must score every floor point as the world
+    /// does, on both sides of every border, with the base off the origin too.
+    #[test]
+    fn the_models_final_reward_is_the_worlds_zone_reward() {
+        let mut task = HockeyTask::embedded().expect("the embedded task builds");
+        let zones = task.world().config().reward.clone();
+        for base_xy_m in [zones.base_xy_m, [0.3, -0.2]] {
+            let mut config = task.world().config().clone();
+            config.reward.base_xy_m = base_xy_m;
+            task.world = HockeyWorld::new(config, task.world().robot().clone()).unwrap();
+            let model = task.model_config();
+            let distances = zones
+                .edges_m
+                .iter()
+                .flat_map(|&edge| [edge - 1e-9, edge + 1e-9]);
+            for distance in distances.chain([0.0, 1.0, 2.0, 5.0]) {
+                for angle in [0.0_f64, 0.7, -2.0] {
+                    let point = [
+                        base_xy_m[0] + distance * angle.cos(),
+                        base_xy_m[1] + distance * angle.sin(),
+                    ];
+                    let world = task.world().config().reward.zone_reward(point);
+                    assert_eq!(model.final_reward(&point), f64::from(world), "{point:?}");
+                }
+            }
+        }
+    }
+}
