@@ -11,7 +11,7 @@ use crate::exploration::{
 use crate::report::StrikePaths;
 use anyhow::{Context, Result};
 use dmp_executor::msg::{as_sent, write_joint_trajectory};
-use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples, urdf_limits};
+use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples};
 use episode_manager::{Task, TaskError, Transition};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
@@ -137,7 +137,7 @@ impl HockeyTask {
             Demonstration::from_csv_str(demonstration_csv).context("reading the demonstration")?;
         let planner = StrikePlanner::new(
             &PlannerSettings::default(),
-            &urdf_limits(&robot),
+            robot.joint_limits(),
             &demonstration_samples(&demonstration),
         )
         .context("imitating the demonstration")?;

@@ -5,7 +5,7 @@
 use robot_model::kinematics::DEFAULT_STICK_LINK;
 use robot_model::{Demonstration as DemonstrationCsv, ModelError, RobotModel};
 
-use crate::{Demonstration, DmpError, PlannerSettings, StrikePlanner, UrdfJointLimit};
+use crate::{Demonstration, DmpError, PlannerSettings, StrikePlanner};
 
 /// Why the planner could not be built from its files.
 #[derive(Debug, thiserror::Error)]
@@ -20,20 +20,6 @@ pub enum AssetError {
     /// The settings or the demonstration do not make a DMP.
     #[error("planner: {0}")]
     Planner(#[from] DmpError),
-}
-
-/// The URDF's actuated joints (chain order, root to the stick link `hockey_stick`) as the
-/// planner's limits.
-pub fn urdf_limits(robot: &RobotModel) -> Vec<UrdfJointLimit> {
-    robot
-        .joint_limits()
-        .iter()
-        .map(|l| UrdfJointLimit {
-            lower: l.lower,
-            upper: l.upper,
-            velocity: l.velocity,
-        })
-        .collect()
 }
 
 /// The demonstration's samples in the layout [`Demonstration`] wants (positions only).
@@ -59,7 +45,7 @@ impl StrikePlanner {
             DemonstrationCsv::from_csv_str(demonstration_csv).map_err(AssetError::Demonstration)?;
         let planner = Self::new(
             settings,
-            &urdf_limits(&robot),
+            robot.joint_limits(),
             &demonstration_samples(&demonstration),
         )?;
         Ok((planner, robot.joint_names().map(str::to_owned).collect()))

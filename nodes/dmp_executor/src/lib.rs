@@ -114,13 +114,13 @@ mod tracking;
 mod trajectory;
 
 #[cfg(feature = "assets")]
-pub use assets::{AssetError, demonstration_samples, urdf_limits};
+pub use assets::{AssetError, demonstration_samples};
 
 pub use config::{DmpConfig, MAX_BASIS, MAX_JOINTS, MAX_SAMPLES};
 pub use dmp::Dmp;
 pub use error::DmpError;
 pub use imitation::{BoundaryConditions, Demonstration, Imitation};
-pub use limits::{JointLimits, LimitHit, LimitMode, LimitReport};
-pub use planner::{PlannerSettings, StrikePlanner, UrdfJointLimit};
+pub use limits::{LimitHit, LimitMode, LimitReport, MotionLimits};
+pub use planner::{PlannerSettings, StrikePlanner};
 pub use safety::{LatchError, SafetyLatch};
 pub use trajectory::{Trajectory, TrajectoryPoint};

@@ -23,10 +23,12 @@ pub enum LimitMode {
     Reject,
 }
 
-/// Per-joint limits (rad, rad/s, rad/s^2), e.g. from a URDF plus an acceleration bound.
+/// The bounds a sent motion keeps, per joint (rad, rad/s, rad/s^2): derived from the robot's
+/// own joint limits ([`robot_model::kinematics::JointLimits`], the URDF's, their one owner) by
+/// the planner, with a speed margin and an acceleration bound the URDF does not have.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct JointLimits {
+pub struct MotionLimits {
     /// Lowest positions.
     pub lower: Vec<f64>,
     /// Highest positions.
@@ -52,7 +54,7 @@ pub struct LimitHit {
     pub limit: f64,
 }
 
-/// What [`JointLimits::enforce`] (and [`JointLimits::clamp_goal`], for a planner that records
+/// What [`MotionLimits::enforce`] (and [`MotionLimits::clamp_goal`], for a planner that records
 /// it) changed.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct LimitReport {
@@ -97,7 +99,7 @@ fn stepwise_accelerations(
     })
 }
 
-impl JointLimits {
+impl MotionLimits {
     /// Number of joints.
     pub fn n_joints(&self) -> usize {
         self.lower.len()
@@ -331,8 +333,8 @@ impl JointLimits {
 mod tests {
     use super::*;
 
-    fn limits() -> JointLimits {
-        JointLimits {
+    fn limits() -> MotionLimits {
+        MotionLimits {
             lower: vec![-1.0, -2.0],
             upper: vec![1.0, 2.0],
             velocity: vec![1.0, 1.0],

@@ -13,7 +13,7 @@ use robot_model::ModelError;
 use robot_model::trajectory::{time_from_start, write_points};
 use serde::{Deserialize, Serialize};
 
-use crate::{DmpError, JointLimits, Trajectory};
+use crate::{DmpError, MotionLimits, Trajectory};
 
 /// Why a trajectory cannot become a message.
 #[derive(Debug, thiserror::Error)]
@@ -69,7 +69,7 @@ pub enum SendError {
 /// against `limits` once more, because the rounding moves the velocity changes between samples
 /// (a slowed-down trajectory sits at its acceleration limit). The in-process run uses it too,
 /// so that it refuses exactly what the node refuses.
-pub fn as_sent(trajectory: Trajectory, limits: &JointLimits) -> Result<Trajectory, SendError> {
+pub fn as_sent(trajectory: Trajectory, limits: &MotionLimits) -> Result<Trajectory, SendError> {
     let rounded = round_trip_times(trajectory)?;
     limits.check(&rounded).map_err(SendError::Limits)?;
     Ok(rounded)
@@ -165,7 +165,7 @@ mod tests {
 
     #[test]
     fn what_is_sent_is_checked_with_the_times_the_message_carries() {
-        let limits = JointLimits {
+        let limits = MotionLimits {
             lower: vec![-1.0],
             upper: vec![1.0],
             velocity: vec![1.0],
@@ -183,7 +183,7 @@ mod tests {
         // Within the limits after the rounding too: the rounded trajectory.
         let sent = as_sent(
             trajectory(),
-            &JointLimits {
+            &MotionLimits {
                 lower: vec![-9.0; 2],
                 upper: vec![9.0; 2],
                 velocity: vec![9.0; 2],

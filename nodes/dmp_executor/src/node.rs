@@ -15,7 +15,7 @@
 //!   refuse the trajectory (`limit_mode: reject`);
 //! - otherwise the strike is planned from the measured positions at rest and sent, `ACCEPTED`
 //!   or `CLAMPED` (the reason names each joint and limit). Whatever is sent has passed
-//!   [`JointLimits::check`](crate::JointLimits::check) after its times were rounded to
+//!   [`MotionLimits::check`](crate::MotionLimits::check) after its times were rounded to
 //!   nanoseconds, so nothing outside the limits reaches the arm topic.
 
 use hockey_msgs::Validate;

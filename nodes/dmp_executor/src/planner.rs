@@ -4,8 +4,11 @@
 
 use serde::{Deserialize, Serialize};
 
+use robot_model::kinematics::JointLimits;
+
 use crate::{
-    Demonstration, Dmp, DmpConfig, DmpError, JointLimits, LimitMode, LimitReport, Trajectory, check,
+    Demonstration, Dmp, DmpConfig, DmpError, LimitMode, LimitReport, MotionLimits, Trajectory,
+    check,
 };
 
 /// Deceleration of the follow-through that brings a strike to rest (rad/s^2 per joint).
@@ -43,23 +46,11 @@ impl Default for PlannerSettings {
     }
 }
 
-/// One joint's URDF `<limit>`: what the planner needs of a robot model, as plain numbers so that
-/// this crate does not parse URDF itself.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct UrdfJointLimit {
-    /// Lowest position (rad).
-    pub lower: f64,
-    /// Highest position (rad).
-    pub upper: f64,
-    /// Largest speed (rad/s).
-    pub velocity: f64,
-}
-
 /// The demonstration's DMP, the joint limits and the stop segment: plans one strike per omega.
 #[derive(Clone, Debug)]
 pub struct StrikePlanner {
     dmp: Dmp,
-    limits: JointLimits,
+    limits: MotionLimits,
     stop_deceleration: Vec<f64>,
 }
 
@@ -69,7 +60,7 @@ impl StrikePlanner {
     /// positions, URDF speeds times `velocity_margin`, `max_acceleration` for every joint.
     pub fn new(
         settings: &PlannerSettings,
-        urdf_limits: &[UrdfJointLimit],
+        urdf_limits: &[JointLimits],
         demonstration: &Demonstration,
     ) -> Result<Self, DmpError> {
         check::within(
@@ -81,7 +72,7 @@ impl StrikePlanner {
         check::positive("max_acceleration", settings.max_acceleration)?;
         check::positive("stop_deceleration", settings.stop_deceleration)?;
         let n = urdf_limits.len();
-        let limits = JointLimits {
+        let limits = MotionLimits {
             lower: urdf_limits.iter().map(|l| l.lower).collect(),
             upper: urdf_limits.iter().map(|l| l.upper).collect(),
             velocity: urdf_limits
@@ -114,7 +105,7 @@ impl StrikePlanner {
     }
 
     /// The limits every planned trajectory keeps (speeds already reduced by the margin).
-    pub fn limits(&self) -> &JointLimits {
+    pub fn limits(&self) -> &MotionLimits {
         &self.limits
     }
 
@@ -151,14 +142,15 @@ mod tests {
     fn planner() -> StrikePlanner {
         let times: Vec<f64> = (0..=100).map(|i| f64::from(i) / 100.0).collect();
         let positions = times.iter().flat_map(|t| [0.5 * t * t, -t]).collect();
-        let limit = UrdfJointLimit {
+        let limit = JointLimits {
+            name: "j".into(),
             lower: -2.0,
             upper: 2.0,
             velocity: 2.0,
         };
         StrikePlanner::new(
             &PlannerSettings::default(),
-            &[limit; 2],
+            &[limit.clone(), limit],
             &Demonstration::new(times, positions),
         )
         .unwrap()
@@ -190,7 +182,8 @@ mod tests {
             velocity_margin: 1.5,
             ..PlannerSettings::default()
         };
-        let limit = UrdfJointLimit {
+        let limit = JointLimits {
+            name: "j".into(),
             lower: 0.0,
             upper: 1.0,
             velocity: 1.0,

@@ -3,7 +3,7 @@
 //! that the rounding of the times to nanoseconds makes too steep) is followed joint by joint
 //! under the limits instead, each joint braking in time for its position limits.
 
-use crate::{DmpError, JointLimits, MAX_SAMPLES, Trajectory, TrajectoryPoint, check};
+use crate::{DmpError, MAX_SAMPLES, MotionLimits, Trajectory, TrajectoryPoint, check};
 
 /// A message carries times in whole nanoseconds: every velocity change is planned for an interval
 /// this much (s) shorter than it is, so that rounding both of its ends cannot make it steeper.
@@ -86,7 +86,7 @@ impl Tracker {
     }
 }
 
-impl JointLimits {
+impl MotionLimits {
     /// `reference` followed by every joint within these limits, positions included, on a
     /// uniform grid of the reference's longest sample interval (constant acceleration over each
     /// interval), then brought to rest at the reference's end. Where the reference's position is

@@ -1,10 +1,10 @@
 //! Every finite omega, however wild, gives in clamp mode a strike within all limits as it is
 //! sent (times rounded to whole nanoseconds); in reject mode a strike within them or a refusal.
-//! The limits are checked here sample by sample, not with `JointLimits::check`.
+//! The limits are checked here sample by sample, not with `MotionLimits::check`.
 #![cfg(feature = "assets")]
 
 use dmp_executor::msg::as_sent;
-use dmp_executor::{JointLimits, LimitMode, PlannerSettings, StrikePlanner, Trajectory};
+use dmp_executor::{LimitMode, MotionLimits, PlannerSettings, StrikePlanner, Trajectory};
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -16,7 +16,7 @@ const SLACK: f64 = 1e-9;
 
 /// Fails unless every sample of `sent` keeps `limits`, including the velocity change between
 /// samples over the times as sent, and the trajectory ends at rest.
-fn assert_within(sent: &Trajectory, limits: &JointLimits) -> Result<(), TestCaseError> {
+fn assert_within(sent: &Trajectory, limits: &MotionLimits) -> Result<(), TestCaseError> {
     let points: Vec<_> = sent.points().collect();
     for (k, point) in points.iter().enumerate() {
         for j in 0..JOINT_COUNT {

@@ -4,7 +4,7 @@
 
 use dmp_executor::msg::as_sent;
 use dmp_executor::{
-    Demonstration, Dmp, DmpConfig, JointLimits, LimitMode, PlannerSettings, StrikePlanner,
+    Demonstration, Dmp, DmpConfig, LimitMode, MotionLimits, PlannerSettings, StrikePlanner,
     Trajectory,
 };
 use proptest::prelude::*;
@@ -14,7 +14,7 @@ use robot_model::{JOINT_COUNT, RobotModel};
 /// `HockeyTask::new` + `strike_trajectory` before the planner existed (src/hockey.rs).
 struct OldTask {
     dmp: Dmp,
-    limits: JointLimits,
+    limits: MotionLimits,
 }
 
 impl OldTask {
@@ -23,7 +23,7 @@ impl OldTask {
             RobotModel::from_urdf_str(robot_model::assets::URDF, DEFAULT_STICK_LINK).unwrap();
         let demonstration =
             robot_model::Demonstration::from_csv_str(robot_model::assets::DEMONSTRATION).unwrap();
-        let limits = JointLimits {
+        let limits = MotionLimits {
             lower: robot.joint_limits().iter().map(|l| l.lower).collect(),
             upper: robot.joint_limits().iter().map(|l| l.upper).collect(),
             velocity: robot
