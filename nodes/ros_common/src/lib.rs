@@ -1,5 +1,6 @@
 //! The ROS 2 plumbing shared by the hockey-hireps nodes (learner, dmp_executor, simulator,
-//! puck_tracker, episode_manager), on ros2-client 0.12 (RustDDS, Jazzy):
+//! puck_tracker, episode_manager, state_publisher, game_markers), on ros2-client 0.12
+//! (RustDDS, Jazzy):
 //!
 //! - [`args`], [`params`], [`names`]: re-exported from the `ros_config` crate (no DDS there):
 //!   `--ros-args` as rcl parses them; ROS 2 parameter YAML, the effective parameters of one
@@ -11,7 +12,10 @@
 //! - [`clock`]: the [`Clock`] that node logic takes (wall clock, or `/clock` under
 //!   `use_sim_time`);
 //! - [`RosNode`]: the DDS side, a node on its own context with a spinner on tokio;
-//! - [`node_main`]: a node binary's `main` (arguments, logger, runtime, exit code);
+//! - [`node_main`]: a node binary's `main` (arguments, logger, runtime, exit code), and
+//!   [`serve`]: the body of every node's `ros::run_node`, which builds the node (on its
+//!   [`RosNodeBuilder::embedded_defaults`]), spawns its [`NodeTask`] and stops it at Ctrl-C or
+//!   SIGTERM;
 //! - [`bag`] and [`recorder`]: ROS 2 bags (rosbag2 directory, MCAP storage) of a run, written
 //!   directly or recorded from subscriptions.
 //!
@@ -57,11 +61,11 @@ pub mod service;
 
 pub use clock::{Clock, SimClock, WallClock};
 pub use error::{Error, Result};
-pub use main_support::{TaskEnd, node_main, node_main_with_args, serve};
+pub use main_support::{NodeTask, TaskEnd, node_main, node_main_with_args, serve};
 pub use network::{assert_loopback_only_network, network_interfaces};
 pub use node::{
     MAX_DOMAIN_ID, RosNode, RosNodeBuilder, announce_type_hash, domain_id_from_env,
-    message_type_name, parse_domain_id, shutdown_signal,
+    embedded_params_label, message_type_name, parse_domain_id, shutdown_signal,
 };
 pub use ros_config::{
     NameResolver, NodeParams, ParamFile, ParamValue, RosArgs, args, fs, names, params,

@@ -142,7 +142,13 @@ where
     }
 }
 
-/// How a node's task ended: `()` (it only stops when told) or a `Result` (it can fail).
+/// A node's task, as its `start` spawns it (owning the node's endpoints): it ends with `Ok`
+/// when the node is done (an episode manager after its episodes; the others when a
+/// subscription stream ends) and with `Err` when it cannot go on; [`serve`] aborts it at
+/// Ctrl-C or SIGTERM. `E` is the node's error type (`anyhow::Error` in the nodes).
+pub type NodeTask<E> = JoinHandle<Result<(), E>>;
+
+/// How a node's task ended: `()` (it only stops when told) or a `Result` (a [`NodeTask`]).
 pub trait TaskEnd<E> {
     /// The node's outcome.
     fn into_result(self) -> Result<(), E>;
@@ -160,10 +166,11 @@ impl<E> TaskEnd<E> for Result<(), E> {
     }
 }
 
-/// The body of a node that serves until stopped: builds the node, runs `start` (which creates
-/// the endpoints and spawns the node's task), then waits for Ctrl-C, SIGTERM or the task's own
-/// end, stops the task and leaves the graph. Non-ROS arguments are an error: options go after
-/// `--ros-args`.
+/// The body of every node: builds the node, runs `start` (which creates the endpoints and
+/// spawns the node's task, e.g. a [`NodeTask`]), then waits for Ctrl-C, SIGTERM or the task's
+/// own end, stops the task and leaves the graph. It returns the task's outcome: `Ok` when the
+/// task ended `Ok` (the node is done) or was stopped by a signal. Non-ROS arguments are an
+/// error: options go after `--ros-args`.
 pub async fn serve<T, E>(
     builder: RosNodeBuilder,
     own_args: &[String],

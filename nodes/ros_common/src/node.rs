@@ -148,6 +148,13 @@ fn node_options(params: &NodeParams, rosout: bool) -> NodeOptions {
     options.parameter_validator(Box::new(read_only(params)))
 }
 
+/// How messages name the parameter file compiled into the node `node_name` (as written in
+/// code): `embedded params/<node_name>.yaml`, after the file of the repository it is made from,
+/// so that it is not mistaken for a `--params-file` of the same name.
+pub fn embedded_params_label(node_name: &str) -> String {
+    format!("embedded params/{node_name}.yaml")
+}
+
 /// Aborts a task when dropped.
 struct AbortOnDrop(JoinHandle<()>);
 
@@ -169,6 +176,15 @@ pub struct RosNodeBuilder {
 }
 
 impl RosNodeBuilder {
+    /// The node's parameter file compiled into it (its `params/<name>.yaml`, with
+    /// `include_str!`), read before every `--params-file`, so that the node runs without one
+    /// and a file or `-p` overrides single keys. Messages name it
+    /// [`embedded_params_label`] of the node's name as written in code.
+    pub fn embedded_defaults(self, text: &str) -> Result<Self> {
+        let label = embedded_params_label(&self.name);
+        self.defaults(&label, text)
+    }
+
     /// A parameter file compiled into the node (e.g. with `include_str!`), read before every
     /// `--params-file`, so that the node runs without one and a file or `-p` overrides single
     /// keys. `label` names it in messages (e.g. `embedded params/simulator.yaml`).
@@ -494,6 +510,19 @@ mod tests {
         fn send_sync<T: Send + Sync>() {}
         send_sync::<RosNode>();
         send_sync::<RosNodeBuilder>();
+    }
+
+    #[test]
+    fn embedded_defaults_are_named_after_the_node() {
+        let builder = RosNode::builder("learner")
+            .embedded_defaults("learner:\n  ros__parameters: {seed: 3}\n")
+            .unwrap();
+        assert_eq!(builder.defaults[0].path(), "embedded params/learner.yaml");
+        let e = RosNode::builder("learner")
+            .embedded_defaults("learner: [")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("embedded params/learner.yaml"), "{e}");
     }
 
     #[test]
