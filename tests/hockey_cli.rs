@@ -277,7 +277,7 @@ fn every_params_file_parses() {
                     );
                 }
                 "/learner" => {
-                    node_config::<learner::node::NodeConfig>(
+                    node_config::<learner::node::Config>(
                         &file,
                         "/learner",
                         Some(learner::node::DEFAULT_PARAMS),

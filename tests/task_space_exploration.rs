@@ -96,7 +96,7 @@ fn the_real_robot_preset_holds_the_task_space_exploration_it_states() {
     let defaults = ParamFile::parse("embedded", learner::node::DEFAULT_PARAMS).unwrap();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/params/real_robot.yaml");
     let file = ParamFile::parse(path, &std::fs::read_to_string(path).unwrap()).unwrap();
-    let config: learner::node::NodeConfig = NodeParams::resolve("/learner", &[defaults, file], &[])
+    let config: learner::node::Config = NodeParams::resolve("/learner", &[defaults, file], &[])
         .deserialize()
         .unwrap();
     let mut task = HockeyTask::embedded().unwrap();

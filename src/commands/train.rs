@@ -141,7 +141,7 @@ impl TrainArgs {
     /// Where learning starts, as the preset and the exploration flags say.
     fn initial_policy(&self, task: &mut HockeyTask) -> Result<InitialPolicy> {
         if self.preset == Preset::RealRobot {
-            return Ok(learner::node::NodeConfig::real_robot()?.initial_policy());
+            return Ok(learner::node::Config::real_robot()?.initial_policy());
         }
         match self.exploration {
             Exploration::PerJoint => Ok(task.initial_policy(self.position_std, self.velocity_std)),
@@ -213,7 +213,7 @@ fn train_run(args: &TrainArgs) -> Result<()> {
                     "--preset real-robot sets the learner and its exploration: drop --learner-config and --exploration"
                 );
             }
-            learner::node::NodeConfig::real_robot()?.hireps
+            learner::node::Config::real_robot()?.hireps
         }
     };
     run_or_compare(

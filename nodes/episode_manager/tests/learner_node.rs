@@ -6,7 +6,7 @@
 use episode_manager::{EpisodeError, Policy, Task, TaskError, Transition, train};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult};
-use learner::node::{Algorithm, Answer, LearnerNode, NodeConfig, NodeError};
+use learner::node::{Algorithm, Answer, Config, LearnerNode, NodeError};
 use learner::{
     Decision, EpisodeSample, Episodic, HealthReport, Hireps, HirepsConfig, Learner, ModelConfig,
     ProblemShape,
@@ -65,8 +65,8 @@ fn toy() -> Toy {
     }
 }
 
-fn node_config(algorithm: Algorithm) -> NodeConfig {
-    NodeConfig {
+fn node_config(algorithm: Algorithm) -> Config {
+    Config {
         algorithm,
         seed: 5,
         steps: SHAPE.steps,
@@ -179,7 +179,7 @@ impl Policy for OverTopics {
 
 /// The in-process episodic baseline as the launcher builds it: a one-step learner on the
 /// concatenated task, its initial policy the per-strike one repeated K times.
-fn concatenated_run(config: &NodeConfig) -> (Vec<Vec<f64>>, Vec<String>) {
+fn concatenated_run(config: &Config) -> (Vec<Vec<f64>>, Vec<String>) {
     let initial = config.initial_policy();
     let repeated = initial.repeated(SHAPE.steps).unwrap();
     let mut task = Concatenated::new(toy());

@@ -1,4 +1,4 @@
-//! The `learner` node without DDS: its parameters ([`NodeConfig`]) and its per-message logic
+//! The `learner` node without DDS: its parameters ([`Config`]) and its per-message logic
 //! ([`LearnerNode`]), `hockey_msgs/DecisionRequest` and `hockey_msgs/EpisodeResult` in,
 //! `hockey_msgs/PrimitiveParameters` and `hockey_msgs/LearnerStatus` out. The DDS runner (`ros`
 //! module, feature `ros`) only moves messages between topics and this type.
@@ -36,16 +36,14 @@ use crate::{
     HealthReport, HirepsConfig, InitialPolicy, Learner, LearnerError, ModelConfig, ProblemShape,
 };
 
-/// The node's parameter file, compiled in so that the node runs without one.
+/// The node's name as written in code: its binary and its section in the parameter files.
+pub const NODE_NAME: &str = "learner";
+/// `params/learner.yaml`, compiled in: the node's defaults, below every `--params-file`.
 pub const DEFAULT_PARAMS: &str = include_str!("../../../params/learner.yaml");
-/// Its label in messages.
-pub const DEFAULT_PARAMS_LABEL: &str = "embedded params/learner.yaml";
 /// The real-robot parameter file (`params/real_robot.yaml`), whose learner section is the
-/// real-robot preset ([`NodeConfig::real_robot`]), compiled in so that `hockey train --preset
+/// real-robot preset ([`Config::real_robot`]), compiled in so that `hockey train --preset
 /// real-robot` runs it from anywhere.
 pub const REAL_ROBOT_PARAMS: &str = include_str!("../../../params/real_robot.yaml");
-/// The node's name (its section in the parameter files).
-pub const NODE_NAME: &str = "learner";
 /// The checkpoint's file name inside `checkpoint_dir`.
 pub const CHECKPOINT_FILE: &str = "learner.json";
 /// The journal of the requests answered since the checkpoint, inside `checkpoint_dir`.
@@ -58,7 +56,7 @@ pub const NODE_CHECKPOINT_VERSION: u32 = 1;
 /// The node's parameters (`learner: ros__parameters:`; unknown keys are rejected).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct NodeConfig {
+pub struct Config {
     /// `time-indexed`, `episodic` or `model-based`.
     #[serde(default)]
     pub algorithm: Algorithm,
@@ -112,26 +110,35 @@ fn default_option_spread() -> f64 {
 /// The hockey preset of HiREPS: the `hireps` group of `params/learner.yaml`, its one place (the
 /// file says why each value), so that the in-process run and the learner node learn alike.
 pub fn hockey_preset() -> Result<HirepsConfig, NodeError> {
-    Ok(NodeConfig::embedded()?.hireps)
+    Ok(Config::embedded()?.hireps)
 }
 
-impl NodeConfig {
+impl Config {
     /// The node's configuration on its embedded defaults alone (`params/learner.yaml`).
     pub fn embedded() -> Result<Self, NodeError> {
-        let file = ros_config::ParamFile::parse(DEFAULT_PARAMS_LABEL, DEFAULT_PARAMS)?;
-        Ok(
-            ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &[file], &[])
-                .deserialize()?,
-        )
+        Self::from_embedded(&[(NODE_NAME, DEFAULT_PARAMS)])
     }
 
     /// The real-robot preset: the embedded defaults with the learner section of
     /// `params/real_robot.yaml` over them, as the node reads them when started with that file.
     pub fn real_robot() -> Result<Self, NodeError> {
-        let files = [
-            ros_config::ParamFile::parse(DEFAULT_PARAMS_LABEL, DEFAULT_PARAMS)?,
-            ros_config::ParamFile::parse("embedded params/real_robot.yaml", REAL_ROBOT_PARAMS)?,
-        ];
+        Self::from_embedded(&[
+            (NODE_NAME, DEFAULT_PARAMS),
+            ("real_robot", REAL_ROBOT_PARAMS),
+        ])
+    }
+
+    /// The node's configuration from compiled-in parameter files, `(name, text)` of
+    /// `params/<name>.yaml`, each over the ones before it.
+    fn from_embedded(files: &[(&str, &str)]) -> Result<Self, NodeError> {
+        let files = files
+            .iter()
+            // The label of `ros_common::embedded_params_label`, which this module, DDS-free,
+            // cannot reach (ros_common is behind the `ros` feature).
+            .map(|(name, text)| {
+                ros_config::ParamFile::parse(format!("embedded params/{name}.yaml"), text)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &files, &[]).deserialize()?)
     }
 
@@ -175,7 +182,7 @@ pub enum NodeError {
     /// The parameters cannot make a learner.
     #[error("invalid parameters: {0}")]
     Config(String),
-    /// The parameter file does not parse or does not fit [`NodeConfig`].
+    /// The parameter file does not parse or does not fit [`Config`].
     #[error(transparent)]
     Params(#[from] ros_config::Error),
     /// The checkpoint was written with other parameters.
@@ -337,7 +344,7 @@ pub struct Update {
 /// The node's logic: decision requests and episode results in, answers and statuses out.
 #[derive(Debug)]
 pub struct LearnerNode {
-    config: NodeConfig,
+    config: Config,
     state: State,
     /// The newest request that waits for results (not persisted: the manager's request is
     /// transient-local, a restarted node gets it again).
@@ -349,7 +356,7 @@ impl LearnerNode {
     /// A fresh learner, or, when `checkpoint_dir` holds a checkpoint, the one saved there. A
     /// corrupt checkpoint, one of another format, or one written with other parameters is an
     /// error (never silently replaced).
-    pub fn new(config: NodeConfig) -> Result<Self, NodeError> {
+    pub fn new(config: Config) -> Result<Self, NodeError> {
         check_answers(&config)?;
         let fresh = Learner::new(
             config.algorithm,
@@ -402,7 +409,7 @@ impl LearnerNode {
     }
 
     /// The parameters.
-    pub fn config(&self) -> &NodeConfig {
+    pub fn config(&self) -> &Config {
         &self.config
     }
 
@@ -679,7 +686,7 @@ impl LearnerNode {
 /// The answers must pass the executor's own check of `PrimitiveParameters` (distinct joint
 /// names, 2 omega values per joint, a positive duration): better refused at start than at
 /// every message.
-fn check_answers(config: &NodeConfig) -> Result<(), NodeError> {
+fn check_answers(config: &Config) -> Result<(), NodeError> {
     let sample = PrimitiveParameters {
         omega: config.initial_mean.clone(),
         joint_names: config.joint_names.clone(),
@@ -696,8 +703,8 @@ fn check_answers(config: &NodeConfig) -> Result<(), NodeError> {
 /// Reads a node checkpoint and checks it belongs to this configuration: same parameters (but
 /// `checkpoint_dir`, which may move), and a learner of the algorithm, shape and hyper-parameters
 /// a fresh one (`fresh`) would have.
-fn load(path: &Path, config: &NodeConfig, fresh: &Learner) -> Result<State, NodeError> {
-    let body: Body<NodeConfig, State> =
+fn load(path: &Path, config: &Config, fresh: &Learner) -> Result<State, NodeError> {
+    let body: Body<Config, State> =
         checkpoint::load_document(path, NODE_CHECKPOINT_FORMAT, NODE_CHECKPOINT_VERSION)?;
     let differences = differences(&body.config, config);
     if !differences.is_empty() {
@@ -729,7 +736,7 @@ fn load(path: &Path, config: &NodeConfig, fresh: &Learner) -> Result<State, Node
 }
 
 /// `name: saved != given` for every parameter that differs, `checkpoint_dir` aside.
-fn differences(saved: &NodeConfig, given: &NodeConfig) -> Vec<String> {
+fn differences(saved: &Config, given: &Config) -> Vec<String> {
     fn walk(prefix: &str, saved: &Value, given: &Value, out: &mut Vec<String>) {
         match (saved, given) {
             (Value::Object(a), Value::Object(b)) => {

@@ -12,12 +12,9 @@
 use futures::StreamExt;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, LearnerStatus, PrimitiveParameters};
 use ros_common::ros2_client::Publisher;
-use ros_common::{Clock, RosArgs, RosNode, RosNodeBuilder, qos};
-use tokio::task::JoinHandle;
+use ros_common::{Clock, NodeTask, RosArgs, RosNode, RosNodeBuilder, qos};
 
-use crate::node::{
-    Answer, DEFAULT_PARAMS, DEFAULT_PARAMS_LABEL, LearnerNode, NODE_NAME, NodeConfig, NodeError,
-};
+use crate::node::{Answer, Config, DEFAULT_PARAMS, LearnerNode, NODE_NAME, NodeError};
 
 /// Decision requests of the episode manager.
 pub const DECISION_REQUEST_TOPIC: &str = "/episode_manager/decision_request";
@@ -28,12 +25,12 @@ pub const PRIMITIVE_PARAMETERS_TOPIC: &str = "~/primitive_parameters";
 /// The health after each update.
 pub const STATUS_TOPIC: &str = "~/status";
 
-/// The node named `learner` with `args`, its embedded parameter file below every
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
 /// `--params-file`.
 pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
-    RosNode::builder(NODE_NAME)
-        .defaults(DEFAULT_PARAMS_LABEL, DEFAULT_PARAMS)
-        .map(|b| b.args(args))
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
 }
 
 /// The node's `main` (see [`ros_common::node_main`]): on the embedded defaults until Ctrl-C,
@@ -46,8 +43,8 @@ pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Resul
 /// subscriptions and publishers on `node` and spawns the task that runs the learner. The task
 /// ends with an error when the node cannot go on (its checkpoint cannot be written); abort it
 /// (it owns the publishers and subscriptions) before shutting `node` down.
-pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<anyhow::Result<()>>> {
-    let config: NodeConfig = node.config()?;
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
+    let config: Config = node.config()?;
     let fqn = node.fully_qualified_name();
     let mut logic = LearnerNode::new(config)?;
     let config = logic.config();

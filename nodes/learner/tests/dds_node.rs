@@ -17,7 +17,7 @@ use anyhow::{Context, anyhow, bail};
 use futures::{Stream, StreamExt};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, LearnerStatus, PrimitiveParameters};
-use learner::node::{Answer, DEFAULT_PARAMS, LearnerNode, NodeConfig};
+use learner::node::{Answer, Config, DEFAULT_PARAMS, LearnerNode};
 use ros_common::{NodeParams, ParamFile, RosArgs, RosNode, qos};
 
 /// An unusual domain, so that even a mistake could not disturb a real ROS graph.
@@ -63,8 +63,7 @@ fn spawn_learner(checkpoint_dir: &Path, log: &Path) -> anyhow::Result<Child> {
 fn reference() -> anyhow::Result<LearnerNode> {
     let file = ParamFile::parse("params/learner.yaml", DEFAULT_PARAMS)?;
     let (args, _) = RosArgs::parse(std::iter::once("--ros-args").chain(OVERRIDES))?;
-    let config: NodeConfig =
-        NodeParams::resolve("/learner", &[file], args.params()).deserialize()?;
+    let config: Config = NodeParams::resolve("/learner", &[file], args.params()).deserialize()?;
     Ok(LearnerNode::new(config)?)
 }
 

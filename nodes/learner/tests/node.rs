@@ -5,15 +5,15 @@ use std::path::PathBuf;
 
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult, PrimitiveParameters};
-use learner::node::{Algorithm, Answer, DECISION_JOURNAL_FILE, LearnerNode, NodeConfig, NodeError};
+use learner::node::{Algorithm, Answer, Config, DECISION_JOURNAL_FILE, LearnerNode, NodeError};
 use learner::{CheckpointError, HirepsConfig, ModelConfig};
 
 const STEPS: usize = 2;
 const STATE_DIM: usize = 2;
 const OMEGA_DIM: usize = 4;
 
-fn config(algorithm: Algorithm, checkpoint_dir: &str) -> NodeConfig {
-    NodeConfig {
+fn config(algorithm: Algorithm, checkpoint_dir: &str) -> Config {
+    Config {
         algorithm,
         seed: 11,
         steps: STEPS,
@@ -369,7 +369,7 @@ fn a_bad_checkpoint_is_refused_with_a_clear_error() {
     let file = path.join(learner::node::CHECKPOINT_FILE);
     let text = std::fs::read_to_string(&file).unwrap();
 
-    let other_seed = NodeConfig {
+    let other_seed = Config {
         seed: 12,
         ..config.clone()
     };
@@ -379,7 +379,7 @@ fn a_bad_checkpoint_is_refused_with_a_clear_error() {
         e.to_string().contains("seed: 11 in the checkpoint, 12 now"),
         "{e}"
     );
-    let other_algorithm = NodeConfig {
+    let other_algorithm = Config {
         algorithm: Algorithm::Episodic,
         ..config.clone()
     };
@@ -414,7 +414,7 @@ fn a_bad_checkpoint_is_refused_with_a_clear_error() {
 fn journalled(
     name: &str,
 ) -> (
-    NodeConfig,
+    Config,
     [DecisionRequest; 2],
     [PrimitiveParameters; 2],
     String,
@@ -488,7 +488,7 @@ proptest::proptest! {
             proptest::sample::select(b"0123456789-.e,[]{}\"x \n".to_vec())), 1..6),
     ) {
         use std::sync::OnceLock;
-        static SAVED: OnceLock<(NodeConfig, DecisionRequest, String)> = OnceLock::new();
+        static SAVED: OnceLock<(Config, DecisionRequest, String)> = OnceLock::new();
         let (config, request, text) = SAVED.get_or_init(|| {
             let (config, [_, second], _, text) = journalled("journal-fuzz");
             (config, second, text)

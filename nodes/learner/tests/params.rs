@@ -1,13 +1,13 @@
 //! params/learner.yaml (compiled into the node) parses into the node's configuration and agrees
 //! with the assets the rest of the system uses: the demonstration and the URDF.
 
-use learner::node::{Algorithm, DEFAULT_PARAMS, NodeConfig};
+use learner::node::{Algorithm, Config, DEFAULT_PARAMS};
 use learner::{HirepsConfig, ModelConfig};
 use robot_model::kinematics::DEFAULT_STICK_LINK;
 use robot_model::{Demonstration, RobotModel, assets};
 use ros_common::{NodeParams, ParamFile, RosArgs};
 
-fn config(args: &[&str]) -> anyhow::Result<NodeConfig> {
+fn config(args: &[&str]) -> anyhow::Result<Config> {
     let file = ParamFile::parse("params/learner.yaml", DEFAULT_PARAMS)?;
     let (args, _) = RosArgs::parse(args.iter().copied())?;
     Ok(NodeParams::resolve("/learner", &[file], args.params()).deserialize()?)
