@@ -263,10 +263,10 @@ fn every_params_file_parses() {
                     if name == "simulator.yaml" {
                         simulator::SimulatorConfig::from_ros_yaml(&text).unwrap();
                     }
-                    node_config::<simulator::node::NodeConfig>(
+                    node_config::<simulator::node::Config>(
                         &file,
                         "/simulator",
-                        Some(simulator::assets::SIMULATOR_PARAMS),
+                        Some(simulator::node::DEFAULT_PARAMS),
                     );
                 }
                 "/dmp_executor" => {

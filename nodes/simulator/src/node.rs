@@ -1,4 +1,4 @@
-//! The `simulator` ROS 2 node's logic without DDS: its parameters ([`NodeConfig`]) and
+//! The `simulator` ROS 2 node's logic without DDS: its parameters ([`Config`]) and
 //! [`SimulatorNode`], which answers `ResetPuck` requests and runs `JointTrajectory` messages as
 //! strikes, returning every message to publish, in order ([`Publication`]). The DDS runner
 //! (`ros` module, feature `ros`) only moves messages between topics and this type.
@@ -46,6 +46,11 @@ use crate::msg::{
 };
 use crate::world::{HockeyWorld, StrikeResult};
 
+pub use crate::config::NODE_NAME;
+/// `params/simulator.yaml`, compiled in: the node's defaults, below every `--params-file`
+/// (the same text as [`crate::assets::SIMULATOR_PARAMS`], which the world's users read).
+pub const DEFAULT_PARAMS: &str = crate::assets::SIMULATOR_PARAMS;
+
 /// The arm driver topic (subscribed): `trajectory_msgs/JointTrajectory`, reliable(10).
 pub const ARM_TOPIC: &str = "/joint_trajectory_controller/joint_trajectory";
 /// Simulation time (published): `rosgraph_msgs/Clock`.
@@ -69,10 +74,10 @@ pub const RESET_SERVICE: &str = "~/reset_puck";
 /// required) plus the node's own keys (optional, defaults below).
 ///
 /// The DDS runner deserialises it from the node's effective parameters, as every node of the
-/// set does (`RosNode::config`): the embedded `params/simulator.yaml`
-/// ([`assets::SIMULATOR_PARAMS_LABEL`]), then each `--params-file`, then the `-p` rules. So an
+/// set does (`RosNode::config`): the embedded `params/simulator.yaml` ([`DEFAULT_PARAMS`]),
+/// then each `--params-file`, then the `-p` rules. So an
 /// override of a physical key (`-p puck.mass_kg:=0.2`) reaches the world that
-/// [`SimulatorNode::new`] builds from [`NodeConfig::simulator_config`].
+/// [`SimulatorNode::new`] builds from [`Config::simulator_config`].
 ///
 /// ```yaml
 /// simulator:
@@ -87,7 +92,7 @@ pub const RESET_SERVICE: &str = "~/reset_puck";
 /// ```
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct NodeConfig {
+pub struct Config {
     /// See [`SimulatorConfig::physics`].
     pub physics: PhysicsConfig,
     /// See [`SimulatorConfig::puck`].
@@ -139,7 +144,7 @@ fn default_idle_publish_period_s() -> f64 {
     0.1
 }
 
-impl NodeConfig {
+impl Config {
     /// The physical parameters.
     pub fn simulator_config(&self) -> SimulatorConfig {
         SimulatorConfig {
@@ -257,7 +262,7 @@ fn nanos(seconds: f64) -> u64 {
 /// The simulator node's state: the world, the simulation time, and the labels of the next
 /// strike result.
 pub struct SimulatorNode {
-    config: NodeConfig,
+    config: Config,
     world: HockeyWorld,
     camera: DepthCamera,
     time_ns: u64,
@@ -268,7 +273,7 @@ pub struct SimulatorNode {
 
 impl SimulatorNode {
     /// Builds the world from validated parameters and the robot they name.
-    pub fn new(config: NodeConfig) -> Result<Self, SimError> {
+    pub fn new(config: Config) -> Result<Self, SimError> {
         config.validate()?;
         let world = HockeyWorld::new(config.simulator_config(), config.robot()?)?;
         Ok(Self {
@@ -283,7 +288,7 @@ impl SimulatorNode {
     }
 
     /// The parameters.
-    pub fn config(&self) -> &NodeConfig {
+    pub fn config(&self) -> &Config {
         &self.config
     }
 
@@ -514,18 +519,18 @@ mod tests {
     use ros_config::{NodeParams, ParamFile, RosArgs};
 
     use super::*;
-    use crate::assets::{self, SIMULATOR_PARAMS};
     use crate::msg::{WORLD_FRAME_ID, trajectory_to_msg};
 
     /// The node's effective parameters as `ros::run_node` has `RosNodeBuilder::build` load
     /// them: the embedded defaults, then the `--params-file`s and `-p` rules of `args`.
     fn node_params(args: &RosArgs) -> Result<NodeParams, ros_config::Error> {
-        let defaults = ParamFile::parse(assets::SIMULATOR_PARAMS_LABEL, assets::SIMULATOR_PARAMS)?;
+        let defaults =
+            ParamFile::parse(ros_common::embedded_params_label(NODE_NAME), DEFAULT_PARAMS)?;
         NodeParams::load("/simulator", &[defaults], args)
     }
 
     /// The node's configuration with `-p` rules, as `RosNode::config` deserialises it.
-    fn params(extra: &[&str]) -> Result<NodeConfig, ros_config::Error> {
+    fn params(extra: &[&str]) -> Result<Config, ros_config::Error> {
         let mut argv = vec!["simulator", "--ros-args"];
         for rule in extra {
             argv.extend(["-p", rule]);
@@ -568,7 +573,7 @@ mod tests {
         let config = params(&[]).unwrap();
         assert_eq!(
             config.simulator_config(),
-            SimulatorConfig::from_ros_yaml(SIMULATOR_PARAMS).unwrap()
+            SimulatorConfig::from_ros_yaml(DEFAULT_PARAMS).unwrap()
         );
         assert!(!config.publish_depth);
         assert_eq!(config.joint_state_rate_hz, 50.0);
@@ -617,7 +622,7 @@ mod tests {
         let physics = node.world().config();
         assert_eq!(physics.physics.solver_iterations, 8);
         assert_eq!(physics.puck.mass_kg, 0.2);
-        let shipped = SimulatorConfig::from_ros_yaml(assets::SIMULATOR_PARAMS).unwrap();
+        let shipped = SimulatorConfig::from_ros_yaml(DEFAULT_PARAMS).unwrap();
         assert_eq!(physics.physics.rate_hz, shipped.physics.rate_hz);
         assert_eq!(physics.contacts, shipped.contacts);
         assert_eq!(&SimulatorConfig::from_params(&effective).unwrap(), physics);

@@ -28,12 +28,12 @@ use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState};
 use hockey_msgs::srv::ResetPuck;
 use hockey_msgs::trajectory_msgs::JointTrajectory;
 use ros_common::ros2_client::Publisher;
-use ros_common::{RosNode, qos, service};
-use tokio::task::JoinHandle;
+use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, qos, service};
 
 use crate::node::{
-    ARM_TOPIC, CAMERA_INFO_TOPIC, CLOCK_TOPIC, CONTROL_TOPIC, IMAGE_TOPIC, JOINT_STATES_TOPIC,
-    NodeConfig, Publication, RESET_SERVICE, STRIKE_RESULT_TOPIC, SimulatorNode, TARGET_TOPIC,
+    ARM_TOPIC, CAMERA_INFO_TOPIC, CLOCK_TOPIC, CONTROL_TOPIC, Config, DEFAULT_PARAMS, IMAGE_TOPIC,
+    JOINT_STATES_TOPIC, NODE_NAME, Publication, RESET_SERVICE, STRIKE_RESULT_TOPIC, SimulatorNode,
+    TARGET_TOPIC,
 };
 
 /// One publisher per output topic (the depth pair only with `publish_depth`).
@@ -120,23 +120,25 @@ async fn off_runtime<T: Send + 'static>(
     .context("simulation task failed")
 }
 
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
+/// `--params-file`.
+pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
+}
+
 /// The node's `main` (see [`ros_common::node_main`]): on the embedded `params/simulator.yaml`
 /// until Ctrl-C or SIGTERM.
-pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
-    let builder = RosNode::builder("simulator")
-        .defaults(
-            crate::assets::SIMULATOR_PARAMS_LABEL,
-            crate::assets::SIMULATOR_PARAMS,
-        )?
-        .args(ros_args);
-    ros_common::serve(builder, &own_args, start).await
+pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    ros_common::serve(builder(ros_args)?, &own_args, start).await
 }
 
 /// Reads the node's parameters, builds the world, creates the subscription, publishers and
 /// service on `node`, and spawns the task that runs the simulator on the current tokio runtime.
 /// Abort the returned task (it owns the endpoints) before shutting `node` down.
-pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
-    let config: NodeConfig = node.config()?;
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
+    let config: Config = node.config()?;
     let fqn = node.fully_qualified_name();
     if node.params().use_sim_time()? {
         log::warn!("{fqn}: use_sim_time ignored: the simulator is the /clock source");
@@ -240,5 +242,6 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
             }
         }
         log::info!("{fqn}: simulator stopped");
+        Ok(())
     }))
 }

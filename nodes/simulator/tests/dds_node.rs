@@ -17,10 +17,10 @@ use hockey_msgs::msg::StrikeResult;
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest};
 use hockey_msgs::trajectory_msgs::JointTrajectory;
 use robot_model::Demonstration;
-use ros_common::{RosNode, qos, service};
+use ros_common::{RosArgs, RosNode, qos, service};
+use simulator::HockeyWorld;
 use simulator::msg::{trajectory_from_msg, trajectory_to_msg};
-use simulator::node::{ARM_TOPIC, NodeConfig};
-use simulator::{HockeyWorld, assets};
+use simulator::node::{ARM_TOPIC, Config};
 
 /// An unusual domain, so that even a mistake could not disturb a real ROS graph.
 const DOMAIN: u16 = 89;
@@ -45,11 +45,10 @@ where
 #[ignore = "opens DDS participants: run only in a loopback-only netns (see the file docs)"]
 async fn reset_and_strike_over_dds_match_the_in_process_world() -> anyhow::Result<()> {
     ros_common::assert_loopback_only_network();
-    let mut simulator_node = RosNode::builder("simulator")
-        .defaults(assets::SIMULATOR_PARAMS_LABEL, assets::SIMULATOR_PARAMS)?
+    let mut simulator_node = simulator::ros::builder(RosArgs::default())?
         .domain_id(DOMAIN)
         .build()?;
-    let config: NodeConfig = simulator_node.config()?;
+    let config: Config = simulator_node.config()?;
     let running = simulator::ros::start(&mut simulator_node)?;
 
     let mut manager = RosNode::builder("episode_manager")
