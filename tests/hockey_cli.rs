@@ -284,7 +284,11 @@ fn every_params_file_parses() {
                     );
                 }
                 "/puck_tracker" => {
-                    node_config::<puck_tracker::node::NodeConfig>(&file, "/puck_tracker", None);
+                    node_config::<puck_tracker::node::Config>(
+                        &file,
+                        "/puck_tracker",
+                        Some(puck_tracker::node::DEFAULT_PARAMS),
+                    );
                 }
                 "/episode_manager" => {
                     node_config::<episode_manager::node::ManagerConfig>(

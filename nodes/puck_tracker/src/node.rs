@@ -1,4 +1,4 @@
-//! The ROS 2 side of the tracker without DDS: the node's parameters ([`NodeConfig`]) and the
+//! The ROS 2 side of the tracker without DDS: the node's parameters ([`Config`]) and the
 //! per-message logic ([`TrackerNode`]) that turns `sensor_msgs/CameraInfo` and
 //! `sensor_msgs/Image` into `geometry_msgs/PointStamped` puck positions. The DDS runner
 //! (`ros` module, feature `ros`) only moves messages between topics and this type, so that
@@ -46,6 +46,14 @@ pub enum ConfigError {
     NoBaseFrame,
 }
 
+/// The node's name as written in code: its binary and its section in the parameter files.
+pub const NODE_NAME: &str = "puck_tracker";
+/// The node's compiled-in parameter file. There is no `params/puck_tracker.yaml`: every key
+/// is optional, its default that of [`Config::default`], so this file sets none.
+/// `params/kinect.yaml` spells the defaults out for a real camera but cannot be compiled in:
+/// it sets `camera.orientation_xyzw`, so a `camera.rpy_rad` given over it would be refused.
+pub const DEFAULT_PARAMS: &str = "puck_tracker:\n  ros__parameters: {}\n";
+
 /// The node's parameters (all optional; unknown keys are rejected by ros_common).
 ///
 /// ```yaml
@@ -62,7 +70,7 @@ pub enum ConfigError {
 /// ```
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct NodeConfig {
+pub struct Config {
     /// Frame of the published points (the robot base; z up, floor z = 0).
     pub base_frame_id: String,
     /// Where the control puck starts, base frame, m.
@@ -75,7 +83,7 @@ pub struct NodeConfig {
     pub tracker: TrackerKnobs,
 }
 
-impl Default for NodeConfig {
+impl Default for Config {
     fn default() -> Self {
         Self {
             base_frame_id: "base_link".into(),
@@ -168,7 +176,7 @@ impl Default for TrackerKnobs {
     }
 }
 
-impl NodeConfig {
+impl Config {
     /// The library's tracker configuration. The detector's height band is scaled with the
     /// puck height (the library's defaults are half and 1.6 times it).
     pub fn tracker_config(&self) -> TrackerConfig {
@@ -319,7 +327,7 @@ pub struct FrameOutput {
 /// The node's logic: camera_info and depth frames in, puck points out. No DDS.
 #[derive(Debug)]
 pub struct TrackerNode {
-    config: NodeConfig,
+    config: Config,
     tracker_config: TrackerConfig,
     camera_pose: Isometry3<f64>,
     intrinsics: Option<Intrinsics>,
@@ -332,7 +340,7 @@ pub struct TrackerNode {
 impl TrackerNode {
     /// Checks the configuration (camera pose and tracker knobs, with Kinect v1 intrinsics as a
     /// stand-in until camera_info arrives).
-    pub fn new(config: NodeConfig) -> Result<Self, ConfigError> {
+    pub fn new(config: Config) -> Result<Self, ConfigError> {
         let camera_pose = config.camera.pose()?;
         let tracker_config = config.tracker_config();
         PuckTracker::new(tracker_config.clone(), Intrinsics::kinect_v1(), camera_pose)
@@ -353,7 +361,7 @@ impl TrackerNode {
     }
 
     /// The configuration.
-    pub fn config(&self) -> &NodeConfig {
+    pub fn config(&self) -> &Config {
         &self.config
     }
 
@@ -538,5 +546,20 @@ impl WarnThrottle {
     /// A camera_info arrived: a later lack of one is news again.
     pub fn camera_info_arrived(&mut self) {
         self.counts.remove(FrameProblem::NoCameraInfo.kind());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The embedded file changes nothing: the node runs on [`Config::default`], as it did
+    /// without one.
+    #[test]
+    fn the_embedded_defaults_are_the_config_defaults() {
+        let file = ros_common::ParamFile::parse("embedded", DEFAULT_PARAMS).unwrap();
+        let params = ros_common::NodeParams::resolve(&format!("/{NODE_NAME}"), &[file], &[]);
+        assert_eq!(params.iter().count(), 0);
+        assert_eq!(params.deserialize::<Config>().unwrap(), Config::default());
     }
 }

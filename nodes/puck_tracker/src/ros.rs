@@ -12,25 +12,31 @@ use futures::StreamExt;
 use hockey_msgs::geometry_msgs::PointStamped;
 use hockey_msgs::sensor_msgs::{CameraInfo, Image};
 use hockey_msgs::std_msgs::String as StringMsg;
-use ros_common::{RosNode, qos};
-use tokio::task::JoinHandle;
+use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, qos};
 
 use crate::node::{
-    CAMERA_INFO_TOPIC, CONTROL_TOPIC, IMAGE_TOPIC, NodeConfig, STATUS_TOPIC, TARGET_TOPIC, Topic,
-    TrackerNode, WarnThrottle,
+    CAMERA_INFO_TOPIC, CONTROL_TOPIC, Config, DEFAULT_PARAMS, IMAGE_TOPIC, NODE_NAME, STATUS_TOPIC,
+    TARGET_TOPIC, Topic, TrackerNode, WarnThrottle,
 };
 
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
+/// `--params-file`.
+pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
+}
+
 /// The node's `main` (see [`ros_common::node_main`]): until Ctrl-C or SIGTERM.
-pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
-    let builder = RosNode::builder("puck_tracker").args(ros_args);
-    ros_common::serve(builder, &own_args, start).await
+pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    ros_common::serve(builder(ros_args)?, &own_args, start).await
 }
 
 /// Reads the node's parameters, creates its subscriptions and publishers on `node`, and spawns
 /// the task that runs the tracker on the current tokio runtime. Abort the returned task (it
 /// owns the publishers and subscriptions) before shutting `node` down.
-pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
-    let config: NodeConfig = node.config()?;
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
+    let config: Config = node.config()?;
     let publish_status = config.publish_status;
     let mut logic = TrackerNode::new(config)?;
     let fqn = node.fully_qualified_name();
@@ -115,5 +121,6 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
             }
         }
         log::info!("{fqn}: a subscription stream ended, tracker stopped");
+        Ok(())
     }))
 }

@@ -37,8 +37,7 @@ async fn target_puck_from_a_rendered_kinect_frame() -> anyhow::Result<()> {
         "-r",
         "depth/camera_info:=/kinect/depth/camera_info",
     ])?;
-    let mut tracker = RosNode::builder("puck_tracker")
-        .args(args)
+    let mut tracker = puck_tracker::ros::builder(args)?
         .domain_id(DOMAIN)
         .build()?;
     let running = puck_tracker::ros::start(&mut tracker)?;

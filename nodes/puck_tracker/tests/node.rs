@@ -4,7 +4,7 @@
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::sensor_msgs::{CameraInfo, Image};
 use hockey_msgs::std_msgs::Header;
-use puck_tracker::node::{FrameProblem, NodeConfig, Topic, TrackerNode, WarnThrottle};
+use puck_tracker::node::{Config, FrameProblem, Topic, TrackerNode, WarnThrottle};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::camera::default_pose;
@@ -88,7 +88,7 @@ fn image_32fc1_padded(camera: &DepthCamera, pucks: Vec<[f64; 2]>, frame: i32) ->
 }
 
 fn ready_node(camera: &DepthCamera) -> TrackerNode {
-    let mut node = TrackerNode::new(NodeConfig::default()).expect("default config");
+    let mut node = TrackerNode::new(Config::default()).expect("default config");
     assert_eq!(node.on_camera_info(&camera_info(camera)), Ok(true));
     assert_eq!(
         node.on_camera_info(&camera_info(camera)),
@@ -115,7 +115,7 @@ fn point(
 
 #[test]
 fn default_pose_is_the_camera_models() {
-    let node = TrackerNode::new(NodeConfig::default()).unwrap();
+    let node = TrackerNode::new(Config::default()).unwrap();
     let expected = default_pose();
     assert!((node.camera_pose().translation.vector - expected.translation.vector).norm() < 1e-12);
     assert!(node.camera_pose().rotation.angle_to(&expected.rotation) < 1e-12);
@@ -168,7 +168,7 @@ fn a_puck_not_visible_is_not_published() {
 #[test]
 fn frames_before_camera_info_are_skipped() {
     let camera = DepthCamera::kinect_v1(default_pose());
-    let mut node = TrackerNode::new(NodeConfig::default()).unwrap();
+    let mut node = TrackerNode::new(Config::default()).unwrap();
     let image = image_16uc1(&camera, vec![HOME, TARGET], 0, 1);
     assert_eq!(node.on_image(&image), Err(FrameProblem::NoCameraInfo));
     let mut throttle = WarnThrottle::default();
@@ -184,7 +184,7 @@ fn frames_before_camera_info_are_skipped() {
 #[test]
 fn unusable_camera_info_is_rejected() {
     let camera = DepthCamera::kinect_v1(default_pose());
-    let mut node = TrackerNode::new(NodeConfig::default()).unwrap();
+    let mut node = TrackerNode::new(Config::default()).unwrap();
     let mut info = camera_info(&camera);
     info.k = [0.0; 9];
     assert!(matches!(
@@ -272,9 +272,9 @@ fn parameters_from_a_params_file() {
     .unwrap();
     let file = ros_common::ParamFile::parse("params/kinect.yaml", &yaml).unwrap();
     let params = ros_common::NodeParams::resolve("/puck_tracker", &[file], &[]);
-    let config: NodeConfig = params.deserialize().unwrap_or_else(|e| panic!("{e}"));
+    let config: Config = params.deserialize().unwrap_or_else(|e| panic!("{e}"));
     // The example spells out the defaults.
-    let defaults = NodeConfig::default();
+    let defaults = Config::default();
     assert_eq!(config.tracker_config(), defaults.tracker_config());
     assert_eq!(config.base_frame_id, defaults.base_frame_id);
     assert_eq!(config.publish_status, defaults.publish_status);
@@ -288,7 +288,7 @@ fn parameters_from_a_params_file() {
         "puck_tracker:\n  ros__parameters:\n    base_frame_id: world\n    camera:\n      rpy_rad: [3.141592653589793, 0.0, 0.0]\n",
     )
     .unwrap();
-    let config: NodeConfig = ros_common::NodeParams::resolve("/puck_tracker", &[rpy], &[])
+    let config: Config = ros_common::NodeParams::resolve("/puck_tracker", &[rpy], &[])
         .deserialize()
         .unwrap();
     assert_eq!(config.base_frame_id, "world");
@@ -306,12 +306,12 @@ fn parameters_from_a_params_file() {
     )
     .unwrap();
     let e = ros_common::NodeParams::resolve("/puck_tracker", &[typo], &[])
-        .deserialize::<NodeConfig>()
+        .deserialize::<Config>()
         .unwrap_err()
         .to_string();
     assert!(e.contains("unknown parameter 'tracker.gate'"), "{e}");
 
-    let mut both = NodeConfig::default();
+    let mut both = Config::default();
     both.camera.rpy_rad = Some([0.0; 3]);
     both.camera.orientation_xyzw = Some([0.0, 0.0, 0.0, 1.0]);
     assert!(
