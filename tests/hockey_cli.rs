@@ -298,10 +298,10 @@ fn every_params_file_parses() {
                     );
                 }
                 "/state_publisher" => {
-                    node_config::<state_publisher::NodeConfig>(
+                    node_config::<state_publisher::node::Config>(
                         &file,
                         "/state_publisher",
-                        Some(state_publisher::ros::PARAMS_YAML),
+                        Some(state_publisher::node::DEFAULT_PARAMS),
                     );
                 }
                 "/game_markers" => {

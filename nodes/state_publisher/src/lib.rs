@@ -16,4 +16,4 @@ pub mod node;
 #[cfg(feature = "ros")]
 pub mod ros;
 
-pub use node::{CameraFrameConfig, ConfigError, JointStateProblem, NodeConfig, StatePublisher};
+pub use node::{CameraFrameConfig, ConfigError, JointStateProblem, StatePublisher};

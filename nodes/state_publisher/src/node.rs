@@ -1,4 +1,4 @@
-//! The state publisher's logic without DDS: its parameters ([`NodeConfig`]) and
+//! The state publisher's logic without DDS: its parameters ([`Config`]) and
 //! [`StatePublisher`], which turns a `sensor_msgs/JointState` into the `tf2_msgs/TFMessage` of
 //! the URDF's moving joints and knows the static transforms and the robot description.
 //!
@@ -78,10 +78,15 @@ impl Default for CameraFrameConfig {
     }
 }
 
+/// The node's name as written in code: its binary and its section in the parameter files.
+pub const NODE_NAME: &str = "state_publisher";
+/// `params/state_publisher.yaml`, compiled in: the node's defaults, below every `--params-file`.
+pub const DEFAULT_PARAMS: &str = include_str!("../../../params/state_publisher.yaml");
+
 /// The node's parameters (`params/state_publisher.yaml`; all optional, unknown keys rejected).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct NodeConfig {
+pub struct Config {
     /// URDF path; empty: the embedded `urdf/lwr4plus_hockey.urdf`.
     pub robot_description_file: String,
     /// The link whose collision shapes are the stick (where `robot_model`'s chain ends).
@@ -92,7 +97,7 @@ pub struct NodeConfig {
     pub camera: CameraFrameConfig,
 }
 
-impl Default for NodeConfig {
+impl Default for Config {
     fn default() -> Self {
         Self {
             robot_description_file: String::new(),
@@ -138,14 +143,14 @@ fn stamped(stamp: Time, parent: &str, child: &str, pose: &Isometry3<f64>) -> Tra
 pub struct StatePublisher {
     model: RobotModel,
     description: String,
-    config: NodeConfig,
+    config: Config,
     camera_pose: Isometry3<f64>,
     last_stamp: Option<Time>,
 }
 
 impl StatePublisher {
     /// The publisher of the URDF `description` (published verbatim on `/robot_description`).
-    pub fn new(description: String, config: NodeConfig) -> Result<Self, ConfigError> {
+    pub fn new(description: String, config: Config) -> Result<Self, ConfigError> {
         let model = RobotModel::from_urdf_str(&description, &config.stick_link)?;
         let camera = &config.camera;
         if camera.frame_id.is_empty() {
@@ -270,7 +275,7 @@ mod tests {
     use super::*;
 
     fn publisher() -> StatePublisher {
-        StatePublisher::new(URDF.to_owned(), NodeConfig::default()).expect("the URDF loads")
+        StatePublisher::new(URDF.to_owned(), Config::default()).expect("the URDF loads")
     }
 
     fn joint_state(stamp: Time, positions: &JointVector) -> JointState {
@@ -423,21 +428,21 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_named() {
-        let mut config = NodeConfig::default();
+        let mut config = Config::default();
         config.camera.orientation_xyzw = [0.0; 4];
         let e = StatePublisher::new(URDF.to_owned(), config)
             .unwrap_err()
             .to_string();
         assert!(e.contains("camera.orientation_xyzw"), "{e}");
-        let config = NodeConfig {
+        let config = Config {
             stick_link: "nothing".into(),
-            ..NodeConfig::default()
+            ..Config::default()
         };
         let e = StatePublisher::new(URDF.to_owned(), config)
             .unwrap_err()
             .to_string();
         assert!(e.contains("nothing"), "{e}");
-        assert!(StatePublisher::new("<robot".into(), NodeConfig::default()).is_err());
+        assert!(StatePublisher::new("<robot".into(), Config::default()).is_err());
     }
 
     #[test]
@@ -447,10 +452,10 @@ mod tests {
 
     #[test]
     fn the_parameter_file_is_the_defaults() {
-        let text = include_str!("../../../params/state_publisher.yaml");
-        let file = ros_config::ParamFile::parse("params/state_publisher.yaml", text).unwrap();
-        let params = ros_config::NodeParams::resolve("/state_publisher", &[file], &[]);
-        let config: NodeConfig = params.deserialize().unwrap();
-        assert_eq!(config, NodeConfig::default());
+        let file =
+            ros_config::ParamFile::parse("params/state_publisher.yaml", DEFAULT_PARAMS).unwrap();
+        let params = ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &[file], &[]);
+        let config: Config = params.deserialize().unwrap();
+        assert_eq!(config, Config::default());
     }
 }

@@ -14,15 +14,10 @@ use anyhow::Context;
 use hockey_msgs::sensor_msgs::JointState;
 use hockey_msgs::std_msgs::String as StringMsg;
 use hockey_msgs::tf2_msgs::TFMessage;
-use ros_common::{RosNode, RosNodeBuilder, qos};
-use tokio::task::JoinHandle;
+use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, qos};
 
-use crate::node::{NodeConfig, StatePublisher};
+use crate::node::{Config, DEFAULT_PARAMS, NODE_NAME, StatePublisher};
 
-/// The node's name as written in code.
-pub const NODE_NAME: &str = "state_publisher";
-/// `params/state_publisher.yaml`, compiled in as the lowest-precedence parameter file.
-pub const PARAMS_YAML: &str = include_str!("../../../params/state_publisher.yaml");
 /// The joint states (subscribed).
 pub const JOINT_STATES_TOPIC: &str = "/joint_states";
 /// The URDF (published once, transient local).
@@ -34,21 +29,24 @@ pub const TF_STATIC_TOPIC: &str = "/tf_static";
 /// tf2's history depth of `/tf`.
 pub const TF_DEPTH: usize = 100;
 
-/// The node's builder with its embedded defaults; add `.args(...)` and build.
-pub fn builder() -> ros_common::Result<RosNodeBuilder> {
-    RosNode::builder(NODE_NAME).defaults("embedded params/state_publisher.yaml", PARAMS_YAML)
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
+/// `--params-file`.
+pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
 }
 
 /// The node's `main` (see [`ros_common::node_main`]): until Ctrl-C or SIGTERM.
-pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
-    ros_common::serve(builder()?.args(ros_args), &own_args, start).await
+pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    ros_common::serve(builder(ros_args)?, &own_args, start).await
 }
 
 /// Reads the parameters and the URDF, publishes `/robot_description` and `/tf_static`, and
 /// spawns the task that turns joint states into `/tf` (it owns the endpoints: abort it before
 /// shutting `node` down).
-pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
-    let config: NodeConfig = node.config()?;
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
+    let config: Config = node.config()?;
     let description = if config.robot_description_file.is_empty() {
         robot_model::assets::URDF.to_owned()
     } else {
@@ -96,5 +94,6 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
             }
         }
         log::info!("{fqn}: the joint state stream ended");
+        Ok(())
     }))
 }
