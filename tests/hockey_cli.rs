@@ -305,10 +305,10 @@ fn every_params_file_parses() {
                     );
                 }
                 "/game_markers" => {
-                    node_config::<game_markers::NodeConfig>(
+                    node_config::<game_markers::node::Config>(
                         &file,
                         "/game_markers",
-                        Some(game_markers::ros::PARAMS_YAML),
+                        Some(game_markers::node::DEFAULT_PARAMS),
                     );
                 }
                 other => panic!("params/{name}: section {other} belongs to no node"),

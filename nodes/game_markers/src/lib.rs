@@ -9,4 +9,4 @@ pub mod node;
 #[cfg(feature = "ros")]
 pub mod ros;
 
-pub use node::{GameMarkers, Geometry, InputProblem, NodeConfig, Output, PathSource, Puck, Source};
+pub use node::{GameMarkers, Geometry, InputProblem, Output, PathSource, Puck, Source};

@@ -1,4 +1,4 @@
-//! The game markers' logic without DDS: its parameters ([`NodeConfig`]), the world's geometry
+//! The game markers' logic without DDS: its parameters ([`Config`]), the world's geometry
 //! ([`Geometry`], from the simulator's parameters) and [`GameMarkers`], which takes the pucks,
 //! decisions and results of the node set and says what to publish ([`Output`]).
 //!
@@ -119,10 +119,15 @@ pub enum PathSource {
     Tracker,
 }
 
+/// The node's name as written in code: its binary and its section in the parameter files.
+pub const NODE_NAME: &str = "game_markers";
+/// `params/game_markers.yaml`, compiled in: the node's defaults, below every `--params-file`.
+pub const DEFAULT_PARAMS: &str = include_str!("../../../params/game_markers.yaml");
+
 /// The node's parameters (`params/game_markers.yaml`; all optional, unknown keys rejected).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct NodeConfig {
+pub struct Config {
     /// Frame of the zones.
     pub frame_id: String,
     /// A simulator parameter file for the geometry; empty: the embedded one.
@@ -133,7 +138,7 @@ pub struct NodeConfig {
     pub path_source: PathSource,
 }
 
-impl Default for NodeConfig {
+impl Default for Config {
     fn default() -> Self {
         Self {
             frame_id: "world".into(),
@@ -254,7 +259,7 @@ struct View {
 /// The node set's messages in, markers and puck frames out (see the module docs).
 #[derive(Debug, Clone)]
 pub struct GameMarkers {
-    config: NodeConfig,
+    config: Config,
     geometry: Geometry,
     /// [source][puck]: the recent samples, in arrival order.
     pucks: [[VecDeque<PointStamped>; 2]; 2],
@@ -271,7 +276,7 @@ pub struct GameMarkers {
 
 impl GameMarkers {
     /// The logic with its geometry.
-    pub fn new(config: NodeConfig, geometry: Geometry) -> Result<Self, ConfigError> {
+    pub fn new(config: Config, geometry: Geometry) -> Result<Self, ConfigError> {
         if !(config.publish_period_s.is_finite() && config.publish_period_s >= 0.0) {
             return Err(ConfigError::Value(
                 "publish_period_s must be finite and >= 0",
@@ -669,7 +674,7 @@ mod tests {
 
     fn markers() -> GameMarkers {
         let geometry = Geometry::load("").expect("the embedded simulator parameters load");
-        GameMarkers::new(NodeConfig::default(), geometry).unwrap()
+        GameMarkers::new(Config::default(), geometry).unwrap()
     }
 
     fn time(sec: i32, nanosec: u32) -> Time {
@@ -947,9 +952,9 @@ mod tests {
         let mut request = decision(1, 0, time(1, 0), [1.0, 0.0]);
         request.state = vec![f64::INFINITY, 0.0];
         assert!(game.on_decision(&request).is_err());
-        let bad = NodeConfig {
+        let bad = Config {
             publish_period_s: f64::NAN,
-            ..NodeConfig::default()
+            ..Config::default()
         };
         assert!(GameMarkers::new(bad, game.geometry().clone()).is_err());
         assert!(Geometry::load("/no/such/file.yaml").is_err());
@@ -957,10 +962,10 @@ mod tests {
 
     #[test]
     fn the_parameter_file_is_the_defaults() {
-        let text = include_str!("../../../params/game_markers.yaml");
-        let file = ros_config::ParamFile::parse("params/game_markers.yaml", text).unwrap();
-        let params = ros_config::NodeParams::resolve("/game_markers", &[file], &[]);
-        let config: NodeConfig = params.deserialize().unwrap();
-        assert_eq!(config, NodeConfig::default());
+        let file =
+            ros_config::ParamFile::parse("params/game_markers.yaml", DEFAULT_PARAMS).unwrap();
+        let params = ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &[file], &[]);
+        let config: Config = params.deserialize().unwrap();
+        assert_eq!(config, Config::default());
     }
 }

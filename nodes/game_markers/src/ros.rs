@@ -24,15 +24,12 @@ use hockey_msgs::msg::{DecisionRequest, EpisodeResult, StrikeResult};
 use hockey_msgs::tf2_msgs::TFMessage;
 use hockey_msgs::visualization_msgs::MarkerArray;
 use ros_common::ros2_client::Publisher;
-use ros_common::{RosNode, RosNodeBuilder, next_sample, qos};
-use tokio::task::JoinHandle;
+use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, next_sample, qos};
 
-use crate::node::{GameMarkers, Geometry, InputProblem, NodeConfig, Output, Puck, Source};
+use crate::node::{
+    Config, DEFAULT_PARAMS, GameMarkers, Geometry, InputProblem, NODE_NAME, Output, Puck, Source,
+};
 
-/// The node's name as written in code.
-pub const NODE_NAME: &str = "game_markers";
-/// `params/game_markers.yaml`, compiled in as the lowest-precedence parameter file.
-pub const PARAMS_YAML: &str = include_str!("../../../params/game_markers.yaml");
 /// The markers (published).
 pub const MARKERS_TOPIC: &str = "~/markers";
 /// The pucks' frames (published).
@@ -48,14 +45,17 @@ pub const STRIKE_TOPIC: &str = "/episode_manager/strike_result";
 /// The manager's episode results (subscribed).
 pub const EPISODE_TOPIC: &str = "/episode_manager/episode_result";
 
-/// The node's builder with its embedded defaults; add `.args(...)` and build.
-pub fn builder() -> ros_common::Result<RosNodeBuilder> {
-    RosNode::builder(NODE_NAME).defaults("embedded params/game_markers.yaml", PARAMS_YAML)
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
+/// `--params-file`.
+pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
 }
 
 /// The node's `main` (see [`ros_common::node_main`]): until Ctrl-C or SIGTERM.
-pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
-    ros_common::serve(builder()?.args(ros_args), &own_args, start).await
+pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    ros_common::serve(builder(ros_args)?, &own_args, start).await
 }
 
 struct Publishers {
@@ -87,8 +87,8 @@ impl Publishers {
 /// Reads the parameters and the world's geometry, creates the endpoints on `node` and spawns
 /// the task that runs [`GameMarkers`] (it owns the endpoints: abort it before shutting `node`
 /// down).
-pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
-    let config: NodeConfig = node.config()?;
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
+    let config: Config = node.config()?;
     let geometry = Geometry::load(&config.world_params_file)?;
     let mut logic = GameMarkers::new(config, geometry)?;
     let fqn = node.fully_qualified_name();
@@ -172,5 +172,6 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
             }
         }
         log::info!("{fqn}: a subscription stream ended, markers stopped");
+        Ok(())
     }))
 }
