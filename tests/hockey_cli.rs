@@ -270,10 +270,10 @@ fn every_params_file_parses() {
                     );
                 }
                 "/dmp_executor" => {
-                    node_config::<dmp_executor::node::ExecutorParams>(
+                    node_config::<dmp_executor::node::Config>(
                         &file,
                         "/dmp_executor",
-                        Some(dmp_executor::ros::PARAMS_YAML),
+                        Some(dmp_executor::node::DEFAULT_PARAMS),
                     );
                 }
                 "/learner" => {

@@ -1,8 +1,9 @@
-//! The `dmp_executor` node without DDS: its parameters ([`ExecutorParams`]) and the
-//! per-message logic ([`ExecutorNode`]) that turns `hockey_msgs/PrimitiveParameters` and the
-//! latest `sensor_msgs/JointState` into a `trajectory_msgs/JointTrajectory` for the arm driver
-//! and a `hockey_msgs/ExecutorStatus`. The DDS runner (`ros` module) only moves messages, so
-//! every decision here is unit-testable.
+//! The `dmp_executor` node without DDS: its parameters ([`Config`]), the per-message logic
+//! ([`ExecutorNode`]) that turns `hockey_msgs/PrimitiveParameters` and the latest
+//! `sensor_msgs/JointState` into a `trajectory_msgs/JointTrajectory` for the arm driver and a
+//! `hockey_msgs/ExecutorStatus`, and the hold of a command that came before the first contact
+//! with the arm ([`CommandHold`]). The DDS runner (`ros` module) only moves messages, so every
+//! decision here is unit-testable.
 //!
 //! Rules (see [`ExecutorNode::on_parameters`]):
 //! - each `(episode, step)` is answered once, in increasing order; one at or before the last
@@ -18,6 +19,8 @@
 //!   [`MotionLimits::check`](crate::MotionLimits::check) after its times were rounded to
 //!   nanoseconds, so nothing outside the limits reaches the arm topic.
 
+use std::time::{Duration, Instant};
+
 use hockey_msgs::Validate;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{ExecutorStatus, PrimitiveParameters};
@@ -28,6 +31,11 @@ use serde::Deserialize;
 
 use crate::msg::{SendError, as_sent, stop_trajectory, to_joint_trajectory};
 use crate::{DmpError, LimitHit, LimitMode, LimitReport, PlannerSettings, StrikePlanner};
+
+/// The node's name as written in code: its binary and its section in the parameter files.
+pub const NODE_NAME: &str = "dmp_executor";
+/// `params/dmp_executor.yaml`, compiled in: the node's defaults, below every `--params-file`.
+pub const DEFAULT_PARAMS: &str = include_str!("../../../params/dmp_executor.yaml");
 
 /// Parameters subscribed (commands QoS).
 pub const PARAMETERS_TOPIC: &str = "/learner/primitive_parameters";
@@ -50,7 +58,7 @@ pub const DURATION_TOLERANCE_S: f64 = 1e-6;
 /// the constants of [`crate::planner`], as in `params/dmp_executor.yaml`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
-pub struct ExecutorParams {
+pub struct Config {
     /// `clamp` (slow down and clamp into the limits) or `reject` (refuse a trajectory that
     /// breaks one).
     pub limit_mode: LimitMode,
@@ -71,7 +79,7 @@ pub struct ExecutorParams {
     pub safety_stop_file: String,
 }
 
-impl Default for ExecutorParams {
+impl Default for Config {
     fn default() -> Self {
         let settings = PlannerSettings::default();
         Self {
@@ -87,7 +95,7 @@ impl Default for ExecutorParams {
     }
 }
 
-impl ExecutorParams {
+impl Config {
     /// The planner's share of the parameters.
     pub fn planner_settings(&self) -> PlannerSettings {
         PlannerSettings {
@@ -251,7 +259,7 @@ impl ExecutorNode {
     /// The node of `params` over the texts of a URDF and a demonstration CSV.
     #[cfg(feature = "assets")]
     pub fn from_texts(
-        params: &ExecutorParams,
+        params: &Config,
         urdf: &str,
         demonstration_csv: &str,
     ) -> Result<Self, SetupError> {
@@ -538,5 +546,182 @@ impl ExecutorNode {
             ));
         }
         parts.join("; ")
+    }
+}
+
+/// How long a command may wait for the first contact with the arm ([`CommandHold`]): the
+/// first `/joint_states` after the executor started, and the trajectory writer's first match
+/// with the arm's (or the simulator's) reader.
+pub const FIRST_CONTACT_WAIT: Duration = Duration::from_secs(2);
+
+/// Whether the executor is in contact with the arm, both ways.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contact {
+    /// A joint state has come ([`ExecutorNode::has_heard_the_arm`]).
+    pub heard_the_arm: bool,
+    /// The trajectory writer has matched a reader (a volatile trajectory written before that
+    /// reaches no arm; the two matches of a new peer can be seconds apart when a discovery
+    /// message is lost).
+    pub writer_matched: bool,
+}
+
+impl Contact {
+    /// Both: a command can be answered.
+    pub fn is_made(self) -> bool {
+        self.heard_the_arm && self.writer_matched
+    }
+}
+
+/// A held command let go by [`CommandHold::release`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Released<M> {
+    /// The command, to answer now (with no joint state [`ExecutorNode::on_parameters`]
+    /// rejects it and says why).
+    pub command: M,
+    /// Out of time with no reader matched: the trajectory may reach no arm (warn).
+    pub no_reader: bool,
+}
+
+/// The one command that came before the first contact with the arm, held until contact or
+/// until [`FIRST_CONTACT_WAIT`] after it came. The caller passes the time (`now`), so the rule
+/// is tested without a clock.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CommandHold<M> {
+    wait: Duration,
+    held: Option<(M, Instant)>,
+}
+
+impl<M> Default for CommandHold<M> {
+    fn default() -> Self {
+        Self::new(FIRST_CONTACT_WAIT)
+    }
+}
+
+impl<M> CommandHold<M> {
+    /// A hold that lets a command wait `wait` at most.
+    pub fn new(wait: Duration) -> Self {
+        Self { wait, held: None }
+    }
+
+    /// A live command (not [`Arrival::Stale`]) arrives at `now`: returned to be answered at
+    /// once when in contact, else held (in place of one held before, which is dropped).
+    pub fn on_command(&mut self, command: M, contact: Contact, now: Instant) -> Option<M> {
+        if contact.is_made() {
+            return Some(command);
+        }
+        self.held = Some((command, now + self.wait));
+        None
+    }
+
+    /// Whether a command is held (the runner then looks again every few milliseconds, since
+    /// the writer's match has no event of its own).
+    pub fn is_holding(&self) -> bool {
+        self.held.is_some()
+    }
+
+    /// At `now`, after a joint state or a look again: the held command when in contact or out
+    /// of time.
+    pub fn release(&mut self, contact: Contact, now: Instant) -> Option<Released<M>> {
+        let out_of_time = self.held.as_ref().is_some_and(|(_, until)| now >= *until);
+        if !(out_of_time || contact.is_made()) {
+            return None;
+        }
+        self.held.take().map(|(command, _)| Released {
+            command,
+            no_reader: out_of_time && !contact.writer_matched,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const NONE: Contact = Contact {
+        heard_the_arm: false,
+        writer_matched: false,
+    };
+    const HEARD: Contact = Contact {
+        heard_the_arm: true,
+        writer_matched: false,
+    };
+    const MATCHED: Contact = Contact {
+        heard_the_arm: false,
+        writer_matched: true,
+    };
+    const BOTH: Contact = Contact {
+        heard_the_arm: true,
+        writer_matched: true,
+    };
+
+    #[test]
+    fn a_command_in_contact_is_answered_at_once() {
+        let mut hold = CommandHold::default();
+        assert_eq!(hold.on_command(1, BOTH, Instant::now()), Some(1));
+        assert!(!hold.is_holding());
+    }
+
+    #[test]
+    fn a_command_is_held_until_both_contacts_are_made() {
+        let start = Instant::now();
+        let mut hold = CommandHold::default();
+        assert_eq!(hold.on_command(1, HEARD, start), None);
+        assert!(hold.is_holding());
+        let soon = start + Duration::from_millis(20);
+        for contact in [NONE, HEARD, MATCHED] {
+            assert_eq!(hold.release(contact, soon), None, "{contact:?}");
+        }
+        assert_eq!(
+            hold.release(BOTH, soon),
+            Some(Released {
+                command: 1,
+                no_reader: false
+            })
+        );
+        assert!(!hold.is_holding());
+        assert_eq!(hold.release(BOTH, soon), None);
+    }
+
+    #[test]
+    fn a_held_command_is_let_go_after_its_wait() {
+        let start = Instant::now();
+        let mut hold = CommandHold::default();
+        assert_eq!(hold.on_command(1, MATCHED, start), None);
+        let almost = start + FIRST_CONTACT_WAIT - Duration::from_millis(1);
+        assert_eq!(hold.release(MATCHED, almost), None);
+        // No joint state but a reader: answered (and rejected for the missing joint state).
+        assert_eq!(
+            hold.release(MATCHED, start + FIRST_CONTACT_WAIT),
+            Some(Released {
+                command: 1,
+                no_reader: false
+            })
+        );
+        // No reader: answered too, with a warning that the trajectory may reach no arm.
+        assert_eq!(hold.on_command(2, HEARD, start), None);
+        assert_eq!(
+            hold.release(HEARD, start + FIRST_CONTACT_WAIT),
+            Some(Released {
+                command: 2,
+                no_reader: true
+            })
+        );
+    }
+
+    #[test]
+    fn a_later_command_takes_the_place_of_the_held_one_and_its_wait_starts_again() {
+        let start = Instant::now();
+        let mut hold = CommandHold::new(Duration::from_secs(1));
+        assert_eq!(hold.on_command(1, NONE, start), None);
+        let later = start + Duration::from_millis(500);
+        assert_eq!(hold.on_command(2, NONE, later), None);
+        assert_eq!(hold.release(NONE, start + Duration::from_secs(1)), None);
+        assert_eq!(
+            hold.release(NONE, later + Duration::from_secs(1)),
+            Some(Released {
+                command: 2,
+                no_reader: true
+            })
+        );
     }
 }

@@ -19,36 +19,31 @@ use hockey_msgs::msg::{ExecutorStatus, PrimitiveParameters};
 use hockey_msgs::sensor_msgs::JointState;
 use hockey_msgs::trajectory_msgs::JointTrajectory;
 use ros_common::ros2_client::Publisher;
-use ros_common::{RosNode, RosNodeBuilder, qos};
-use tokio::task::JoinHandle;
+use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, qos};
 
 use crate::SafetyLatch;
 use crate::msg::Bool;
 use crate::node::{
-    Arrival, ExecutorNode, ExecutorParams, JOINT_STATES_TOPIC, PARAMETERS_TOPIC, Response,
-    SAFETY_STOP_TOPIC, STATUS_TOPIC, TRAJECTORY_TOPIC,
+    Arrival, CommandHold, Config, Contact, DEFAULT_PARAMS, ExecutorNode, JOINT_STATES_TOPIC,
+    NODE_NAME, PARAMETERS_TOPIC, Released, Response, SAFETY_STOP_TOPIC, STATUS_TOPIC,
+    TRAJECTORY_TOPIC,
 };
 
-/// How long a command may wait for the first `/joint_states` after the executor started, and
-/// for the trajectory writer's first match with the arm's (or the simulator's) reader.
-const FIRST_CONTACT_WAIT: Duration = Duration::from_secs(2);
 /// How often a held command checks whether it can be answered.
 const HELD_POLL: Duration = Duration::from_millis(20);
 
-/// The node's name as written in code.
-pub const NODE_NAME: &str = "dmp_executor";
-/// `params/dmp_executor.yaml`, compiled in as the lowest-precedence parameter file.
-pub const PARAMS_YAML: &str = include_str!("../../../params/dmp_executor.yaml");
-
-/// The node's builder with its embedded defaults; add `.args(...)` and build.
-pub fn builder() -> ros_common::Result<RosNodeBuilder> {
-    RosNode::builder(NODE_NAME).defaults("embedded params/dmp_executor.yaml", PARAMS_YAML)
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
+/// `--params-file`.
+pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
 }
 
 /// The node's `main` (see [`ros_common::node_main`]): on the embedded defaults until Ctrl-C or
 /// SIGTERM.
-pub async fn run_node(ros_args: ros_common::RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
-    ros_common::serve(builder()?.args(ros_args), &own_args, start).await
+pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
+    ros_common::serve(builder(ros_args)?, &own_args, start).await
 }
 
 /// The text of `path`, or `embedded` when `path` is empty.
@@ -62,14 +57,14 @@ fn read_or(path: &str, embedded: &'static str, what: &str) -> anyhow::Result<Str
 /// Reads the node's parameters and files, creates its subscriptions and publishers on `node`,
 /// and spawns the task that runs the executor on the current tokio runtime. Abort the returned
 /// task (it owns the publishers and subscriptions) before shutting `node` down.
-pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
     // Commands written before this moment (by the DDS source clock), before the subscription
     // existed, are stale; see below. Taken later, it refused a live first command sent while the
     // node was being set up.
     let started_ns = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| i64::try_from(d.as_nanos()).unwrap_or(i64::MAX));
-    let params: ExecutorParams = node.config()?;
+    let params: Config = node.config()?;
     let urdf = read_or(
         &params.robot_description_file,
         robot_model::assets::URDF,
@@ -134,13 +129,13 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
         if let Some(stop) = initial_stop {
             send(stop);
         }
-        // A command that came before the first contact with the arm, and until when it may wait.
-        // Contact is both directions: a joint state heard, and the trajectory writer matched
-        // with a reader (a volatile trajectory written before that match reaches no arm; the
-        // two matches of a new peer can be seconds apart when a discovery message is lost).
-        let mut held: Option<(PrimitiveParameters, tokio::time::Instant)> = None;
-        let in_contact =
-            |logic: &ExecutorNode| logic.has_heard_the_arm() && arm.has_matched_subscription();
+        // A command that came before the first contact with the arm, both ways.
+        let mut hold = CommandHold::default();
+        let contact = |logic: &ExecutorNode| Contact {
+            heard_the_arm: logic.has_heard_the_arm(),
+            writer_matched: arm.has_matched_subscription(),
+        };
+        let now = || tokio::time::Instant::now().into_std();
         loop {
             // Set by the branches after which a held command may be answerable (checked only
             // while one is held: joint states come at 100 Hz).
@@ -188,11 +183,10 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                                 message.episode,
                                 message.step
                             ),
-                            Arrival::Answer if in_contact(&logic) => {
-                                answer(&fqn, &mut logic, &message, &clock, &send, &status);
-                            }
                             Arrival::HoldForArm | Arrival::Answer => {
-                                held = Some((message, tokio::time::Instant::now() + FIRST_CONTACT_WAIT));
+                                if let Some(message) = hold.on_command(message, contact(&logic), now()) {
+                                    answer(&fqn, &mut logic, &message, &clock, &send, &status);
+                                }
                             }
                         }
                     }
@@ -200,26 +194,23 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<JoinHandle<()>> {
                     None => break,
                 },
                 // The writer's match has no event of its own here: polled.
-                _ = tokio::time::sleep(HELD_POLL), if held.is_some() => check_held = true,
+                _ = tokio::time::sleep(HELD_POLL), if hold.is_holding() => check_held = true,
             }
-            // In contact now, or out of time: answered, which rejects it and says why when no
-            // joint state came.
-            let out_of_time = held
-                .as_ref()
-                .is_some_and(|h| tokio::time::Instant::now() >= h.1);
-            if check_held && held.is_some() && (out_of_time || in_contact(&logic)) {
-                if out_of_time && !arm.has_matched_subscription() {
+            if check_held
+                && hold.is_holding()
+                && let Some(Released { command, no_reader }) = hold.release(contact(&logic), now())
+            {
+                if no_reader {
                     log::warn!(
                         "{fqn}: nothing subscribes to {TRAJECTORY_TOPIC} yet: the trajectory \
                          may reach no arm"
                     );
                 }
-                if let Some((message, _)) = held.take() {
-                    answer(&fqn, &mut logic, &message, &clock, &send, &status);
-                }
+                answer(&fqn, &mut logic, &command, &clock, &send, &status);
             }
         }
         log::info!("{fqn}: a subscription stream ended, executor stopped");
+        Ok(())
     }))
 }
 

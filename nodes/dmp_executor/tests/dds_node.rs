@@ -63,8 +63,7 @@ async fn parameters_in_trajectory_and_status_out() -> anyhow::Result<()> {
         .map(|(args, _)| args)
     };
     let start_executor = || -> anyhow::Result<_> {
-        let mut executor = dmp_executor::ros::builder()?
-            .args(executor_args()?)
+        let mut executor = dmp_executor::ros::builder(executor_args()?)?
             .domain_id(DOMAIN)
             .build()?;
         let running = dmp_executor::ros::start(&mut executor)?;

@@ -4,7 +4,7 @@
 #![cfg(feature = "assets")]
 
 use dmp_executor::msg::round_trip_times;
-use dmp_executor::node::{Arrival, ExecutorNode, ExecutorParams, Response};
+use dmp_executor::node::{Arrival, Config, ExecutorNode, Response};
 use dmp_executor::{LimitMode, PlannerSettings, Trajectory};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{ExecutorStatus, PrimitiveParameters};
@@ -15,9 +15,9 @@ use proptest::prelude::*;
 const NOW: Time = Time { sec: 5, nanosec: 0 };
 
 fn node(mode: LimitMode) -> ExecutorNode {
-    let params = ExecutorParams {
+    let params = Config {
         limit_mode: mode,
-        ..ExecutorParams::default()
+        ..Config::default()
     };
     ExecutorNode::from_texts(
         &params,
@@ -356,8 +356,8 @@ fn the_params_file_spells_out_the_defaults() {
     .unwrap();
     let file = ros_common::ParamFile::parse("params/dmp_executor.yaml", &text).unwrap();
     let params = ros_common::NodeParams::resolve("/dmp_executor", std::slice::from_ref(&file), &[]);
-    let config: ExecutorParams = params.deserialize().unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(config, ExecutorParams::default());
+    let config: Config = params.deserialize().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(config, Config::default());
     assert_eq!(config.planner_settings(), PlannerSettings::default());
     let (args, _) = ros_common::RosArgs::parse([
         "--ros-args",
@@ -368,10 +368,7 @@ fn the_params_file_spells_out_the_defaults() {
     ])
     .unwrap();
     let params = ros_common::NodeParams::resolve("/dmp_executor", &[file], args.params());
-    let e = params
-        .deserialize::<ExecutorParams>()
-        .unwrap_err()
-        .to_string();
+    let e = params.deserialize::<Config>().unwrap_err().to_string();
     assert!(e.contains("limit_mod"), "unknown keys are named: {e}");
 }
 
