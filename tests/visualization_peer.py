@@ -4,7 +4,8 @@ distribution's own rclpy and message packages (tf2_msgs, visualization_msgs), ov
 
 usage: visualization_peer.py SECONDS
 
-Subscribes /joint_states and /tf (rclpy's default QoS, depth 100, as tf2's listener),
+Subscribes /joint_states and /tf (reliable, volatile, as tf2's listener; depth 1000, so that
+a peer slowed by a busy machine drops nothing),
 /tf_static (reliable, transient local, as tf2's static listener) and /game_markers/markers,
 until it has 50 joint states with the /tf message of their stamp, the static transforms and
 MarkerArrays that show the results of 12 episodes (or SECONDS pass); then, as a late joiner,
@@ -69,8 +70,8 @@ def main() -> int:
         markers.append(message)
 
     subscriptions = [
-        node.create_subscription(JointState, '/joint_states', on_joint_state, 100),
-        node.create_subscription(TFMessage, '/tf', on_tf, 100),
+        node.create_subscription(JointState, '/joint_states', on_joint_state, 1000),
+        node.create_subscription(TFMessage, '/tf', on_tf, 1000),
         node.create_subscription(TFMessage, '/tf_static', on_tf_static, LATCHED),
         node.create_subscription(MarkerArray, '/game_markers/markers', on_markers, 1000),
     ]
@@ -86,13 +87,20 @@ def main() -> int:
                 return True
         return False
 
-    while time.monotonic() < deadline and not enough():
+    # Checked a few times a second, not after every message: on a busy machine a peer that
+    # spends its time checking falls behind and its readers drop samples.
+    next_check = 0.0
+    while time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
+        if time.monotonic() >= next_check:
+            if enough():
+                break
+            next_check = time.monotonic() + 0.25
     # The late joiner: the description was published long before this subscription.
     late = time.monotonic()
     subscriptions.append(node.create_subscription(
         String, '/robot_description', lambda m: description.append(m.data), LATCHED))
-    while time.monotonic() < deadline and not description:
+    while time.monotonic() < late + 30 and not description:
         rclpy.spin_once(node, timeout_sec=0.05)
     matched, stick = stick_samples(joint_states, dynamic, statics)
     print(json.dumps({
