@@ -10,15 +10,14 @@ use crate::gaussian::{
 };
 use crate::policy::{Gating, OptionPolicy, StepPolicy, linear_mean};
 use crate::sample::{EpisodeSample, ProblemShape};
-// The learner's modules take the decision from here with the health report.
-pub(crate) use episode_loop::Decision;
+// The learner's modules take the decision and the report from here.
+pub(crate) use episode_loop::{Decision, HealthReport};
 use nalgebra::{DMatrix, DVector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
-use std::fmt;
 
 /// An option is refitted only when its weights have at least this effective sample size.
 const MIN_OPTION_ESS: f64 = 2.0;
@@ -104,118 +103,33 @@ impl InitialPolicy {
     }
 }
 
-/// The learner's health after one update: the signals to watch.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct HealthReport {
-    /// Updates applied so far (after this one).
-    pub iteration: usize,
-    /// Samples (episodes) in the update.
-    pub samples: usize,
-    /// Mean total reward of those samples: the learning curve as the update saw it.
-    pub mean_reward: f64,
-    /// Whether the new policy was taken; otherwise the old one is kept.
-    pub applied: bool,
-    /// Why the update was not applied, if it was not.
-    pub reason: Option<String>,
-    /// Realised KL(p || q) per step k = 1..K, then of the final-state distribution if bounded.
-    pub kl: Vec<f64>,
-    /// Expected responsibility entropy E_p[-log p~] per step (nats).
-    pub entropy: Vec<f64>,
-    /// The entropy bound in force per step (nats).
-    pub kappa: Vec<f64>,
-    /// Largest feature-matching residual, in standardised feature units.
-    pub feature_mismatch: f64,
-    /// Effective sample size 1 / sum w_i^2 per step, then of the final-state distribution.
-    pub effective_sample_size: Vec<f64>,
-    /// g at the solution (scaled rewards).
-    pub dual_value: f64,
-    /// Dual evaluations of the solver.
-    pub solver_evaluations: usize,
-    /// The solver's verdict.
-    pub solver_converged: bool,
-    /// eta per step, then of the final-state distribution (scaled rewards).
-    pub eta: Vec<f64>,
-    /// xi per step.
-    pub xi: Vec<f64>,
-    /// Rewards were divided by this before the solve.
-    pub reward_scale: f64,
-    /// Exploration left per step: the geometric mean over parameters of each option's standard
-    /// deviation relative to the initial one, averaged over options by the gating prior (1 at
-    /// the start; near 0 means the search has converged, prematurely if rewards are still low).
-    pub exploration: Vec<f64>,
-    /// The learned transition model's health, for the model-based learner.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub model: Option<crate::model_based::ModelHealth>,
-}
-
-impl HealthReport {
-    fn rejected(iteration: usize, samples: &[EpisodeSample], reason: impl Into<String>) -> Self {
-        let mean_reward =
-            samples.iter().map(EpisodeSample::total_reward).sum::<f64>() / samples.len() as f64;
-        Self {
-            iteration,
-            samples: samples.len(),
-            mean_reward,
-            applied: false,
-            reason: Some(reason.into()),
-            kl: vec![],
-            entropy: vec![],
-            kappa: vec![],
-            feature_mismatch: f64::NAN,
-            effective_sample_size: vec![],
-            dual_value: f64::NAN,
-            solver_evaluations: 0,
-            solver_converged: false,
-            eta: vec![],
-            xi: vec![],
-            reward_scale: f64::NAN,
-            exploration: vec![],
-            model: None,
-        }
-    }
-}
-
-impl fmt::Display for HealthReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let list = |v: &[f64]| {
-            v.iter()
-                .map(|x| format!("{x:.3}"))
-                .collect::<Vec<_>>()
-                .join("/")
-        };
-        write!(
-            f,
-            "iter {} n={} mean reward {:.3} {} kl={} H={} ess={} explore={} mismatch={:.1e} g={:.4} evals={}",
-            self.iteration,
-            self.samples,
-            self.mean_reward,
-            if self.applied {
-                "applied"
-            } else {
-                "KEPT OLD POLICY"
-            },
-            list(&self.kl),
-            list(&self.entropy),
-            list(&self.effective_sample_size),
-            list(&self.exploration),
-            self.feature_mismatch,
-            self.dual_value,
-            self.solver_evaluations
-        )?;
-        if let Some(m) = &self.model {
-            write!(
-                f,
-                " model: held-out rmse={} std={} virtual={}/{}",
-                list(&m.heldout_state_rmse),
-                list(&m.predictive_std),
-                m.virtual_episodes,
-                m.virtual_episodes + m.virtual_dropped
-            )?;
-        }
-        if let Some(r) = &self.reason {
-            write!(f, " ({r})")?;
-        }
-        Ok(())
+/// The report of an update that kept the old policy, and why.
+fn rejected_report(
+    iteration: usize,
+    samples: &[EpisodeSample],
+    reason: impl Into<String>,
+) -> HealthReport {
+    let mean_reward =
+        samples.iter().map(EpisodeSample::total_reward).sum::<f64>() / samples.len() as f64;
+    HealthReport {
+        iteration,
+        samples: samples.len(),
+        mean_reward,
+        applied: false,
+        reason: Some(reason.into()),
+        kl: vec![],
+        entropy: vec![],
+        kappa: vec![],
+        feature_mismatch: f64::NAN,
+        effective_sample_size: vec![],
+        dual_value: f64::NAN,
+        solver_evaluations: 0,
+        solver_converged: false,
+        eta: vec![],
+        xi: vec![],
+        reward_scale: f64::NAN,
+        exploration: vec![],
+        model: None,
     }
 }
 
@@ -399,16 +313,16 @@ impl Hireps {
     pub fn update(&mut self, samples: &[EpisodeSample]) -> HealthReport {
         let n = samples.len();
         if n < 2 {
-            return HealthReport::rejected(self.iteration, samples, "need at least 2 episodes");
+            return rejected_report(self.iteration, samples, "need at least 2 episodes");
         }
         if let Some(e) = samples
             .iter()
             .find_map(|s| s.validate(&self.shape, self.config.options).err())
         {
-            return HealthReport::rejected(self.iteration, samples, format!("bad episode: {e}"));
+            return rejected_report(self.iteration, samples, format!("bad episode: {e}"));
         }
         let Some(reward_scale) = reward_scale(samples) else {
-            return HealthReport::rejected(
+            return rejected_report(
                 self.iteration,
                 samples,
                 "all rewards are equal: nothing to learn from",
@@ -499,7 +413,7 @@ impl Hireps {
             self.config.max_solver_iterations,
             self.last_dual_solution.as_deref(),
         );
-        let mut report = HealthReport::rejected(self.iteration, samples, "");
+        let mut report = rejected_report(self.iteration, samples, "");
         report.reason = None;
         report.reward_scale = reward_scale;
         report.dual_value = solution.value;

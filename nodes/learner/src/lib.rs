@@ -56,7 +56,7 @@ pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointError};
 pub use config::{HirepsConfig, KappaMode};
 pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
-pub use hireps::{HealthReport, Hireps, InitialPolicy};
-pub use model_based::{ModelBased, ModelConfig, ModelHealth, NearestTargetReward, ZoneReward};
+pub use hireps::{Hireps, InitialPolicy};
+pub use model_based::{ModelBased, ModelConfig, NearestTargetReward, ZoneReward};
 // The protocol types the learner shares with the episode loop, under their old names here.
-pub use episode_loop::{Decision, EpisodeSample, ProblemShape};
+pub use episode_loop::{Decision, EpisodeSample, HealthReport, ModelHealth, ProblemShape};

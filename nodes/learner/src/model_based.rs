@@ -26,6 +26,7 @@ use crate::gp::{GaussianProcess, Hyperparameters};
 use crate::hireps::{Decision, HealthReport, Hireps, InitialPolicy};
 use crate::policy::StepPolicy;
 use crate::sample::{EpisodeSample, ProblemShape};
+use episode_loop::ModelHealth;
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -234,45 +235,6 @@ impl ModelConfig {
         match &self.target_reward {
             Some(target) => target.reward(state),
             None => self.zone_reward.reward(state),
-        }
-    }
-}
-
-/// The transition model's health after one update (`updates.csv`: the `model_*` columns).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ModelHealth {
-    /// Per step: RMS error (state units, m for hockey) of the predicted s_{k+1} on the newest
-    /// real batch, by the model fitted without that batch (NaN at the first update).
-    pub heldout_state_rmse: Vec<f64>,
-    /// Per step: RMS error of the predicted step reward R_k on the same batch.
-    pub heldout_reward_rmse: Vec<f64>,
-    /// Per step: mean predictive standard deviation of s_{k+1} there (latent and noise).
-    pub predictive_std: Vec<f64>,
-    /// Virtual episodes given to the update.
-    pub virtual_episodes: usize,
-    /// Virtual episodes dropped by the trust region.
-    pub virtual_dropped: usize,
-    /// Mean return of the kept virtual episodes.
-    pub virtual_mean_reward: f64,
-    /// Real transitions per step the models were fitted to.
-    pub data_points: usize,
-    /// Why no virtual episode was imagined, if none was.
-    pub reason: Option<String>,
-}
-
-impl ModelHealth {
-    /// Nothing measured yet (NaN errors for `steps` steps, no virtual episode) with
-    /// `data_points` real episodes.
-    fn before_fit(steps: usize, data_points: usize) -> Self {
-        Self {
-            heldout_state_rmse: vec![f64::NAN; steps],
-            heldout_reward_rmse: vec![f64::NAN; steps],
-            predictive_std: vec![f64::NAN; steps],
-            virtual_episodes: 0,
-            virtual_dropped: 0,
-            virtual_mean_reward: f64::NAN,
-            data_points,
-            reason: None,
         }
     }
 }
