@@ -12,7 +12,7 @@ use std::sync::Arc;
 use futures::StreamExt;
 use hockey_msgs::RosMessage;
 use hockey_msgs::rosgraph_msgs::Clock as ClockMsg;
-use ros2_client::dds::rustdds::Topic;
+use ros2_client::dds::rustdds::{DomainParticipant, Topic};
 use ros2_client::{
     Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, ParameterValue,
     Publisher, QosProfile, Subscription,
@@ -362,20 +362,40 @@ impl RosNode {
         &mut self.node
     }
 
-    fn topic<M: RosMessage>(&self, name: &str, qos: &QosProfile) -> Result<(Topic, String)> {
+    /// The topic written `name` in code, resolved and remapped, and as ros2-client names it.
+    fn topic_name(&self, name: &str) -> Result<(String, Name)> {
         let resolved = self.names.resolve_topic(name)?;
-        let type_name = message_type_name::<M>()?;
-        announce_type_hash::<M>();
         let ros_name = Name::parse(&resolved).map_err(|e| ros_config::Error::InvalidName {
             kind: "topic name",
             name: resolved.clone(),
             reason: e.to_string(),
         })?;
+        Ok((resolved, ros_name))
+    }
+
+    fn topic<M: RosMessage>(&self, name: &str, qos: &QosProfile) -> Result<(Topic, String)> {
+        let (resolved, ros_name) = self.topic_name(name)?;
+        let type_name = message_type_name::<M>()?;
+        announce_type_hash::<M>();
         let topic = self
             .node
             .create_topic(&ros_name, type_name, qos)
             .map_err(|e| dds_error(format!("topic {resolved}"), e))?;
         Ok((topic, resolved))
+    }
+
+    /// The writers this node's participant discovers on the topic written `topic` in code
+    /// (resolved and remapped), counted as `ros2_client::Node::publisher_count` counts them,
+    /// through a handle that the node's task can own (it cannot borrow the node).
+    pub fn discovered_writers(&self, topic: &str) -> Result<DiscoveredWriters> {
+        let (resolved, ros_name) = self.topic_name(topic)?;
+        let node_name = NodeName::new(self.names.namespace(), self.names.node_name())
+            .map_err(|e| dds_error(format!("node name {}", self.fully_qualified_name()), e))?;
+        Ok(DiscoveredWriters {
+            participant: self.context.domain_participant(),
+            dds_topic: ros_name.to_dds_name("rt", &node_name, ""),
+            topic: resolved,
+        })
     }
 
     /// A publisher of `M` on the topic written `topic` in code (resolved and remapped), with
@@ -421,6 +441,33 @@ impl RosNode {
             log::warn!("{fqn}: spinner task: {e}");
         }
         drop(context);
+    }
+}
+
+/// The writers discovered on one topic ([`RosNode::discovered_writers`]). It holds the DDS
+/// participant: drop it before the node shuts down (with the node's task).
+#[derive(Clone)]
+pub struct DiscoveredWriters {
+    participant: DomainParticipant,
+    /// The topic as DDS names it (`rt/...`).
+    dds_topic: String,
+    /// The topic as resolved.
+    topic: String,
+}
+
+impl DiscoveredWriters {
+    /// How many writers on the topic the participant has discovered now, matched or not.
+    pub fn count(&self) -> usize {
+        self.participant
+            .discovered_writers()
+            .iter()
+            .filter(|w| w.publication_topic_data.topic_name == self.dds_topic)
+            .count()
+    }
+
+    /// The topic, resolved and remapped.
+    pub fn topic(&self) -> &str {
+        &self.topic
     }
 }
 
@@ -510,6 +557,7 @@ mod tests {
         fn send_sync<T: Send + Sync>() {}
         send_sync::<RosNode>();
         send_sync::<RosNodeBuilder>();
+        send_sync::<DiscoveredWriters>();
     }
 
     #[test]
