@@ -274,7 +274,7 @@ impl Received {
 
     /// Adds the episode results of a manager's journal.
     fn load_results(&mut self, path: &Path) {
-        for result in episode_manager::ros::journalled_results(path) {
+        for result in episode_manager::journal::journalled_results(path) {
             self.file(&JournalEntry::Episode(result));
         }
     }
@@ -480,7 +480,7 @@ async fn watch(
                 if manager_done {
                     // It published every result; one that was lost on the way (the manager
                     // left before a repair) is in its journal.
-                    for result in episode_manager::ros::journalled_results(&plan.manager_results) {
+                    for result in episode_manager::journal::journalled_results(&plan.manager_results) {
                         let valid = result.valid;
                         if keep(&mut received, JournalEntry::Episode(result))? && valid {
                             bar.inc(1);

@@ -291,7 +291,7 @@ fn every_params_file_parses() {
                     );
                 }
                 "/episode_manager" => {
-                    node_config::<episode_manager::node::ManagerConfig>(
+                    node_config::<episode_manager::node::Config>(
                         &file,
                         "/episode_manager",
                         Some(episode_manager::node::DEFAULT_PARAMS),

@@ -3,6 +3,7 @@
 //! a transport). An episode is: reset, K decisions each followed by one primitive's execution and
 //! its step reward, then the final reward. Nothing here knows DDS.
 
+pub mod journal;
 pub mod node;
 #[cfg(feature = "ros")]
 pub mod ros;

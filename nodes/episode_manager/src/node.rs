@@ -176,13 +176,16 @@ pub trait Link {
     fn now(&self) -> Time;
 }
 
-/// The node's parameter file, compiled in so that the node runs without one.
+/// The node's name as written in code: its binary and its section in the parameter files.
+pub const NODE_NAME: &str = "episode_manager";
+/// `params/episode_manager.yaml`, compiled in: the node's defaults, below every
+/// `--params-file`.
 pub const DEFAULT_PARAMS: &str = include_str!("../../../params/episode_manager.yaml");
 
 /// The node's parameters (`params/episode_manager.yaml`; unknown keys are errors).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ManagerConfig {
+pub struct Config {
     /// Valid episodes to run; the node exits when they are done.
     pub episodes: u64,
     /// Seed of the run: episode e's world comes from `episode_rng(seed, e)`.
@@ -234,7 +237,7 @@ fn default_fixed_start() -> [f64; 2] {
     [1.2, 0.0]
 }
 
-impl ManagerConfig {
+impl Config {
     /// Checks what the types do not: positive timeouts, valid zones, at least one episode.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.timeouts.validate()?;
@@ -1333,7 +1336,7 @@ mod tests {
     }
 
     /// The manager's parameters as the node reads them: the shipped file, then `-p` rules.
-    fn manager_config(rules: &[&str]) -> ManagerConfig {
+    fn manager_config(rules: &[&str]) -> Config {
         let defaults = ros_config::ParamFile::parse("params/episode_manager.yaml", DEFAULT_PARAMS)
             .expect("the shipped file parses");
         let argv = ["episode_manager", "--ros-args"]
@@ -1342,7 +1345,7 @@ mod tests {
         let (args, _) = ros_config::RosArgs::parse(argv).expect("the rules parse");
         ros_config::NodeParams::resolve("/episode_manager", &[defaults], args.params())
             .deserialize()
-            .expect("the parameters fit ManagerConfig")
+            .expect("the parameters fit Config")
     }
 
     #[test]

@@ -14,11 +14,11 @@
 //! | `~/episode_result` | hockey_msgs/EpisodeResult | `results()` |
 //! | `/simulator/reset_puck` (called) | hockey_msgs/srv/ResetPuck | `reliable(10)` |
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 use hockey_msgs::RosMessage;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::geometry_msgs::PointStamped;
@@ -27,17 +27,16 @@ use hockey_msgs::msg::{
 };
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
 use learner::ProblemShape;
-use ros_common::fs::write_durably;
 use ros_common::ros2_client::{Publisher, Subscription};
 use ros_common::service::{ServiceClient, create_client};
-use ros_common::{Clock, RosArgs, RosNode, qos};
-use serde::Deserialize;
+use ros_common::{Clock, DiscoveredWriters, NodeTask, RosArgs, RosNode, RosNodeBuilder, qos};
 use tokio::runtime::Handle;
 use tokio::sync::mpsc;
-use tokio::task::JoinHandle;
 
+use crate::journal::{append_result, journalled_results, load_progress, save_progress};
 use crate::node::{
-    DEFAULT_PARAMS, Inbound, Link, LinkError, ManagerConfig, Outbound, TargetStartMode, remote_pair,
+    Config, DEFAULT_PARAMS, Inbound, Link, LinkError, NODE_NAME, Outbound, TargetStartMode,
+    remote_pair,
 };
 use crate::{InvalidEpisode, Outcome, Progress, train_from};
 
@@ -57,95 +56,24 @@ pub const DECISION_TOPIC: &str = "~/decision_request";
 pub const STRIKE_TOPIC: &str = "~/strike_result";
 /// Our episode results.
 pub const EPISODE_TOPIC: &str = "~/episode_result";
-/// How long the node stays after the last episode (see the end of [`run`]).
+/// How long the node stays after the last episode (see the end of [`run_episodes`]).
 const LINGER: Duration = Duration::from_secs(5);
 /// The pause after an invalid episode.
 const RETRY_DELAY: Duration = Duration::from_millis(500);
 /// The reset service.
 pub const RESET_SERVICE: &str = "/simulator/reset_puck";
 
-/// The progress file's content: the progress and the run it belongs to.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ProgressFile {
-    format: String,
-    seed: u64,
-    progress: Progress,
-}
-
-const PROGRESS_FORMAT: &str = "hockey-hireps/episode-manager-progress v1";
-
-/// The progress of the run with `seed` in `path`, if there is one; a file of another run or
-/// format is an error (never silently restarted from 0).
-fn load_progress(path: &Path, seed: u64) -> anyhow::Result<Progress> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(text) => text,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Progress::default()),
-        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
-    };
-    let file: ProgressFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a progress file", path.display()))?;
-    if file.format != PROGRESS_FORMAT {
-        bail!(
-            "{}: format '{}', expected '{PROGRESS_FORMAT}'",
-            path.display(),
-            file.format
-        );
-    }
-    if file.seed != seed {
-        bail!(
-            "{}: belongs to the run with seed {}, not {seed}; remove it to start afresh",
-            path.display(),
-            file.seed
-        );
-    }
-    Ok(file.progress)
-}
-
-/// Appends one result as a JSON line and flushes it.
-fn append_result(path: &Path, result: &EpisodeResult) -> anyhow::Result<()> {
-    use std::io::Write;
-    let mut file = std::fs::File::options()
-        .create(true)
-        .append(true)
-        .open(path)
-        .with_context(|| format!("opening {}", path.display()))?;
-    writeln!(file, "{}", serde_json::to_string(result)?)
-        .with_context(|| format!("writing {}", path.display()))
-}
-
-/// The episode results journalled by [`append_result`] (JSON lines; a torn line, the one being
-/// written when the manager was stopped, is skipped; none if the file is not there).
-pub fn journalled_results(path: &Path) -> Vec<EpisodeResult> {
-    std::fs::read_to_string(path)
-        .map(|text| {
-            text.lines()
-                .filter_map(|line| serde_json::from_str(line).ok())
-                .collect()
-        })
-        .unwrap_or_default()
-}
-
-/// Replaces the progress file with [`write_durably`]: a crash or a power loss leaves the
-/// old or the new progress, never a torn one.
-fn save_progress(path: &Path, seed: u64, progress: Progress) -> anyhow::Result<()> {
-    let file = ProgressFile {
-        format: PROGRESS_FORMAT.into(),
-        seed,
-        progress,
-    };
-    write_durably(path, serde_json::to_string(&file)?)
-        .with_context(|| format!("replacing {}", path.display()))
-}
-
-/// One subscription's messages, forwarded into the manager's inbox as they arrive.
-fn forward<M: RosMessage + Send + Sync + 'static>(
+/// One subscription's messages, forwarded into the manager's inbox as they arrive, until the
+/// stream or the inbox ends. Run inside the node's task, which owns the subscription: the
+/// subscription goes with the task, before the node leaves the graph (a reader dropped after
+/// its participant logs an error).
+async fn forward<M: RosMessage + Send + Sync + 'static>(
     subscription: Subscription<M>,
     inbox: mpsc::UnboundedSender<Inbound>,
     wrap: fn(M) -> Inbound,
     topic: String,
-) -> JoinHandle<()> {
-    tokio::spawn(async move {
+) {
+    {
         let stream = subscription.async_stream();
         futures::pin_mut!(stream);
         while let Some(message) = ros_common::next_sample(&mut stream, &subscription).await {
@@ -159,25 +87,25 @@ fn forward<M: RosMessage + Send + Sync + 'static>(
                 Err(e) => log::warn!("{topic}: dropped a sample: {e:?}"),
             }
         }
-    })
+    }
 }
 
 /// Waits until the executor is up (its status writer is discovered; it subscribes to its
 /// commands before it creates that writer), at most `timeout`: it ignores commands written
 /// before it subscribed (replays after a restart of it), so a first decision sent sooner would
 /// be lost. Without an executor publishing a status it warns and goes on.
-async fn wait_for_executor(node: &RosNode, timeout: Duration) -> anyhow::Result<()> {
-    let fqn = node.fully_qualified_name();
-    let topic = node.names().resolve_topic(EXECUTOR_STATUS_TOPIC)?;
+async fn wait_for_executor(fqn: &str, executor: &DiscoveredWriters, timeout: Duration) {
     let deadline = tokio::time::Instant::now() + timeout;
-    while node.ros_node().publisher_count(&topic) == 0 {
+    while executor.count() == 0 {
         if tokio::time::Instant::now() >= deadline {
-            log::warn!("{fqn}: nothing publishes {topic} after {timeout:?}; starting anyway");
+            log::warn!(
+                "{fqn}: nothing publishes {} after {timeout:?}; starting anyway",
+                executor.topic()
+            );
             break;
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    Ok(())
 }
 
 /// The first wait for a reset answer before the request is sent again; it doubles from there.
@@ -189,7 +117,8 @@ const RESET_RETRY_MAX: Duration = Duration::from_millis(500);
 struct DdsLink {
     handle: Handle,
     inbox: mpsc::UnboundedReceiver<Inbound>,
-    // Shared with `run`, which keeps the writers through its linger after the link is gone.
+    // Shared with `run_episodes`, which keeps the writers through its linger after the link
+    // is gone.
     decisions: Arc<Publisher<DecisionRequest>>,
     strikes: Arc<Publisher<StrikeResult>>,
     episodes: Arc<Publisher<EpisodeResult>>,
@@ -268,48 +197,31 @@ impl Link for DdsLink {
     }
 }
 
+/// The node named [`NODE_NAME`] with `args`, its [`DEFAULT_PARAMS`] below every
+/// `--params-file`.
+pub fn builder(args: RosArgs) -> ros_common::Result<RosNodeBuilder> {
+    Ok(RosNode::builder(NODE_NAME)
+        .embedded_defaults(DEFAULT_PARAMS)?
+        .args(args))
+}
+
 /// The node's `main` (see [`ros_common::node_main`]): builds it on the embedded defaults,
 /// runs the episodes, leaves the graph. Ctrl-C or SIGTERM stops it between two messages.
 pub async fn run_node(ros_args: RosArgs, own_args: Vec<String>) -> anyhow::Result<()> {
-    if own_args.len() > 1 {
-        bail!(
-            "unexpected arguments {:?} (parameters go after --ros-args: -p episodes:=100)",
-            &own_args[1..]
-        );
-    }
-    let mut node = RosNode::builder("episode_manager")
-        .args(ros_args)
-        .defaults("embedded params/episode_manager.yaml", DEFAULT_PARAMS)?
-        .build()?;
-    let fqn = node.fully_qualified_name();
-    log::info!("{fqn}: running in domain {}", node.domain_id());
-    let mut tasks = Vec::new();
-    let outcome = tokio::select! {
-        outcome = run(&mut node, &mut tasks) => outcome,
-        signal = ros_common::shutdown_signal() => {
-            log::info!("{fqn}: {}, stopping", signal?);
-            Ok(())
-        }
-    };
-    // The tasks own the subscriptions, which must be gone before the node leaves the graph (a
-    // reader dropped after its participant logs an error for each): also after Ctrl-C.
-    for task in tasks.drain(..) {
-        task.abort();
-        let _ = task.await;
-    }
-    node.shutdown().await;
-    outcome
+    ros_common::serve(builder(ros_args)?, &own_args, start).await
 }
 
-/// Waits for the reset service, trains for `episodes` valid episodes over DDS, then returns.
-/// Invalid episodes are published with `valid: false`. The tasks that read the subscriptions
-/// are put in `tasks`: abort and await them before shutting `node` down.
-pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow::Result<()> {
-    let config: ManagerConfig = node.config()?;
+/// Reads the parameters, creates the subscriptions, the publishers and the reset client on
+/// `node`, and spawns the task that waits for the executor, trains for `episodes` valid
+/// episodes over DDS and ends: the node is then done. Invalid episodes are published with
+/// `valid: false`. The task reads the subscriptions itself, so that aborting it (at Ctrl-C)
+/// drops them before `node` shuts down.
+pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
+    let config: Config = node.config()?;
     config.validate()?;
     let fqn = node.fully_qualified_name();
     let (inbox_tx, inbox) = mpsc::unbounded_channel();
-    tasks.extend([
+    let forwarding = futures::future::join5(
         forward(
             // Best-effort: a reliable writer waits for every reliable reader's acknowledgements,
             // and a killed manager's reader lingers in discovery for its DDS lease (~50 s),
@@ -344,12 +256,12 @@ pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow:
             Inbound::Executor,
             node.names().resolve_topic(EXECUTOR_STATUS_TOPIC)?,
         ),
-    ]);
+    );
     let reset = create_client::<ResetPuck>(node, RESET_SERVICE, &qos::reliable(10))?;
     // No wait for the server's match event here: it was seen to be missed (the wait then never
     // ends); the first reset instead retries for up to startup_timeout_s.
     let startup = Duration::from_secs_f64(config.startup_timeout_s.max(0.0));
-    let mut link = DdsLink {
+    let link = DdsLink {
         handle: Handle::current(),
         inbox,
         decisions: Arc::new(node.create_publisher(DECISION_TOPIC, &qos::commands())?),
@@ -359,12 +271,34 @@ pub async fn run(node: &mut RosNode, tasks: &mut Vec<JoinHandle<()>>) -> anyhow:
         clock: node.clock(),
         startup: Some(startup),
     };
+    let executor = node.discovered_writers(EXECUTOR_STATUS_TOPIC)?;
+    Ok(tokio::spawn(async move {
+        let episodes = run_episodes(fqn, config, link, executor, startup);
+        futures::pin_mut!(episodes);
+        tokio::select! {
+            outcome = &mut episodes => outcome,
+            // Every subscription stream ended: the episodes go on (and time out) without news.
+            _ = forwarding => episodes.await,
+        }
+    }))
+}
+
+/// The node's task without its subscriptions: waits for the executor (at most `startup`),
+/// resumes from the progress file, runs the episodes over `link` on a blocking thread and
+/// lingers for the readers of the last results.
+async fn run_episodes(
+    fqn: String,
+    config: Config,
+    mut link: DdsLink,
+    executor: DiscoveredWriters,
+    startup: Duration,
+) -> anyhow::Result<()> {
     let writers = (
         Arc::clone(&link.decisions),
         Arc::clone(&link.strikes),
         Arc::clone(&link.episodes),
     );
-    wait_for_executor(node, startup).await?;
+    wait_for_executor(&fqn, &executor, startup).await;
     log::info!(
         "{fqn}: {} episodes of {} strikes, seed {}",
         config.episodes,
