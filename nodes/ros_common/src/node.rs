@@ -180,15 +180,8 @@ impl RosNodeBuilder {
     /// `include_str!`), read before every `--params-file`, so that the node runs without one
     /// and a file or `-p` overrides single keys. Messages name it
     /// [`embedded_params_label`] of the node's name as written in code.
-    pub fn embedded_defaults(self, text: &str) -> Result<Self> {
+    pub fn embedded_defaults(mut self, text: &str) -> Result<Self> {
         let label = embedded_params_label(&self.name);
-        self.defaults(&label, text)
-    }
-
-    /// A parameter file compiled into the node (e.g. with `include_str!`), read before every
-    /// `--params-file`, so that the node runs without one and a file or `-p` overrides single
-    /// keys. `label` names it in messages (e.g. `embedded params/simulator.yaml`).
-    pub fn defaults(mut self, label: &str, text: &str) -> Result<Self> {
         self.defaults.push(ParamFile::parse(label, text)?);
         Ok(self)
     }
