@@ -224,17 +224,16 @@ fn episodic_training_runs() {
 fn every_params_file_parses() {
     use ros_common::{NodeParams, ParamFile};
     /// Parses the section of `node` in `file` into its configuration type `T`, over the
-    /// node's embedded defaults (`defaults`, if it has some), as the node itself does.
+    /// node's embedded defaults (`defaults`), as the node itself does.
     fn node_config<T: serde::de::DeserializeOwned>(
         file: &ParamFile,
         node: &str,
-        defaults: Option<&str>,
+        defaults: &str,
     ) -> T {
-        let mut files = Vec::new();
-        if let Some(text) = defaults {
-            files.push(ParamFile::parse("embedded", text).unwrap());
-        }
-        files.push(file.clone());
+        let files = [
+            ParamFile::parse("embedded", defaults).unwrap(),
+            file.clone(),
+        ];
         NodeParams::resolve(node, &files, &[])
             .deserialize()
             .unwrap_or_else(|e| panic!("{node}: {e}"))
@@ -266,49 +265,49 @@ fn every_params_file_parses() {
                     node_config::<simulator::node::Config>(
                         &file,
                         "/simulator",
-                        Some(simulator::node::DEFAULT_PARAMS),
+                        simulator::node::DEFAULT_PARAMS,
                     );
                 }
                 "/dmp_executor" => {
                     node_config::<dmp_executor::node::Config>(
                         &file,
                         "/dmp_executor",
-                        Some(dmp_executor::node::DEFAULT_PARAMS),
+                        dmp_executor::node::DEFAULT_PARAMS,
                     );
                 }
                 "/learner" => {
                     node_config::<learner::node::Config>(
                         &file,
                         "/learner",
-                        Some(learner::node::DEFAULT_PARAMS),
+                        learner::node::DEFAULT_PARAMS,
                     );
                 }
                 "/puck_tracker" => {
                     node_config::<puck_tracker::node::Config>(
                         &file,
                         "/puck_tracker",
-                        Some(puck_tracker::node::DEFAULT_PARAMS),
+                        puck_tracker::node::DEFAULT_PARAMS,
                     );
                 }
                 "/episode_manager" => {
                     node_config::<episode_manager::node::Config>(
                         &file,
                         "/episode_manager",
-                        Some(episode_manager::node::DEFAULT_PARAMS),
+                        episode_manager::node::DEFAULT_PARAMS,
                     );
                 }
                 "/state_publisher" => {
                     node_config::<state_publisher::node::Config>(
                         &file,
                         "/state_publisher",
-                        Some(state_publisher::node::DEFAULT_PARAMS),
+                        state_publisher::node::DEFAULT_PARAMS,
                     );
                 }
                 "/game_markers" => {
                     node_config::<game_markers::node::Config>(
                         &file,
                         "/game_markers",
-                        Some(game_markers::node::DEFAULT_PARAMS),
+                        game_markers::node::DEFAULT_PARAMS,
                     );
                 }
                 other => panic!("params/{name}: section {other} belongs to no node"),
