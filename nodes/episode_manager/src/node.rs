@@ -829,7 +829,10 @@ impl<L: Link> RemoteLearner<L> {
 impl<L: Link> Policy for RemoteLearner<L> {
     fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
         let mut s = self.session.borrow_mut();
-        let policy_error = |error: RemoteError| EpisodeError::Policy { step: k, error };
+        let policy_error = |error: RemoteError| EpisodeError::Policy {
+            step: k,
+            error: error.into(),
+        };
         // File what has arrived while the previous step is still the one in flight, so that a
         // strike nobody asked for is seen as such.
         while let Some(message) = s.link.receive(Duration::ZERO) {

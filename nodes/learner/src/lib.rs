@@ -36,6 +36,7 @@ mod algorithm;
 pub mod checkpoint;
 mod config;
 pub mod dual;
+mod episode_policy;
 mod episodic;
 mod error;
 pub mod features;
