@@ -22,7 +22,7 @@
 //! Run: `cargo run --release --example model_inputs [SEEDS]` (default 5 seeds: 0-4).
 
 use anyhow::{Context, Result, ensure};
-use episode_manager::Task;
+use episode_loop::Task;
 use hockey::hockey::HockeyTask;
 use learner::gp::{GaussianProcess, Hyperparameters};
 use learner::{Algorithm, Learner};

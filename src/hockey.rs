@@ -12,7 +12,7 @@ use crate::report::StrikePaths;
 use anyhow::{Context, Result};
 use dmp_executor::msg::{as_sent, write_joint_trajectory};
 use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples};
-use episode_manager::{Task, TaskError, Transition};
+use episode_loop::{Task, TaskError, Transition};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
 use learner::{InitialPolicy, ModelConfig, ProblemShape, ZoneReward};

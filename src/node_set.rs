@@ -15,7 +15,7 @@ use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
-use episode_manager::EpisodeRecord;
+use episode_loop::EpisodeRecord;
 use futures::StreamExt;
 use hockey_msgs::msg::{EpisodeResult, LearnerStatus};
 use indicatif::ProgressBar;

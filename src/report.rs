@@ -2,7 +2,7 @@
 //! curves as SVG images.
 
 use anyhow::{Context, Result};
-use episode_manager::EpisodeRecord;
+use episode_loop::EpisodeRecord;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -4,7 +4,7 @@
 use crate::Algorithm;
 use crate::report::{self, Curve, mean_std};
 use anyhow::{Context, Result, bail};
-use episode_manager::{EpisodeError, EpisodeRecord, Outcome, Policy, Task};
+use episode_loop::{EpisodeError, EpisodeRecord, Outcome, Policy, Task};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use learner::Learner;
 use learner::{Decision, EpisodeSample, HealthReport};

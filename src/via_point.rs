@@ -18,7 +18,7 @@
 
 use crate::Algorithm;
 use dmp_executor::{Dmp, DmpConfig};
-use episode_manager::{Task, TaskError, Transition};
+use episode_loop::{Task, TaskError, Transition};
 use learner::{InitialPolicy, ModelConfig, NearestTargetReward, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;

@@ -1,8 +1,9 @@
 //! The nodes that need the robot but not the physics build without it: dmp_executor,
 //! episode_manager and puck_tracker (default features, so with their DDS runners) have neither
 //! rapier3d nor the simulator among their normal dependencies, and robot_model has neither the
-//! physics nor DDS; the episode loop has neither the learner nor DDS. Read from `cargo tree --offline` (the lock file and the local registry
-//! cache; no network, no build).
+//! physics nor DDS; the episode loop has neither the learner nor DDS, and the episode manager
+//! does not link the learner. Read from `cargo tree --offline` (the lock file and the local
+//! registry cache; no network, no build).
 
 use std::collections::BTreeSet;
 use std::process::Command;
@@ -81,6 +82,18 @@ fn the_episode_loop_has_neither_the_learner_nor_dds() {
             "episode_loop depends on {unwanted} (cargo tree -e normal -p episode_loop -i {unwanted})"
         );
     }
+}
+
+/// The episode manager runs the loop against a learner behind a transport: it does not link the
+/// learner (its tests do).
+#[test]
+fn the_episode_manager_does_not_link_the_learner() {
+    let names = normal_dependencies("episode_manager");
+    assert!(names.contains("episode_loop"), "{names:?}");
+    assert!(
+        !names.contains("learner"),
+        "episode_manager depends on the learner (cargo tree -e normal -p episode_manager -i learner)"
+    );
 }
 
 /// One YAML reader for parameter files (ros_config's, rcl's rules): serde_yaml (archived, other

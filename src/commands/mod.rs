@@ -10,7 +10,7 @@ pub mod via_point;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
-use episode_manager::EpisodeRecord;
+use episode_loop::EpisodeRecord;
 use indicatif::ProgressBar;
 use learner::{HirepsConfig, ModelConfig};
 

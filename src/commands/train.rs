@@ -9,7 +9,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, FromArgMatches};
-use episode_manager::EpisodeRecord;
+use episode_loop::EpisodeRecord;
 
 use super::{RunArgs, load_learner_config, run_or_compare, summary_of};
 use crate::Algorithm;

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
-use episode_manager::Task;
+use episode_loop::Task;
 use indicatif::ProgressBar;
 use learner::{HirepsConfig, Learner};
 

@@ -12,6 +12,10 @@ use std::collections::{BTreeMap, VecDeque};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
+use episode_loop::{
+    Decision, EpisodeError, EpisodeSample, HealthReport, InvalidEpisode, Policy, ProblemShape,
+    Task, TaskError, Transition,
+};
 use hockey_msgs::Validate;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::geometry_msgs::{Point, PointStamped};
@@ -20,14 +24,11 @@ use hockey_msgs::msg::{
 };
 use hockey_msgs::srv::{ResetPuckRequest, ResetPuckResponse};
 use hockey_msgs::std_msgs::Header;
-use learner::{Decision, EpisodeSample, HealthReport, ProblemShape};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::PlayArea;
 use robot_model::reward::{RewardZones, strike_reward};
 use serde::Deserialize;
-
-use crate::{EpisodeError, InvalidEpisode, Policy, Task, TaskError, Transition};
 
 /// What the transport under the remote task could not do.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -932,7 +933,7 @@ mod tests {
     use learner::{Hireps, HirepsConfig, InitialPolicy};
 
     use super::*;
-    use crate::{Outcome, train};
+    use episode_loop::{Outcome, train};
 
     const SHAPE: ProblemShape = ProblemShape {
         steps: 3,

@@ -19,6 +19,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
+use episode_loop::{InvalidEpisode, Outcome, ProblemShape, Progress, train_from};
 use hockey_msgs::RosMessage;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::geometry_msgs::PointStamped;
@@ -26,7 +27,6 @@ use hockey_msgs::msg::{
     DecisionRequest, EpisodeResult, ExecutorStatus, PrimitiveParameters, StrikeResult,
 };
 use hockey_msgs::srv::{ResetPuck, ResetPuckRequest, ResetPuckResponse};
-use learner::ProblemShape;
 use ros_common::ros2_client::{Publisher, Subscription};
 use ros_common::service::{ServiceClient, create_client};
 use ros_common::{Clock, DiscoveredWriters, NodeTask, RosArgs, RosNode, RosNodeBuilder, qos};
@@ -38,7 +38,6 @@ use crate::node::{
     Config, DEFAULT_PARAMS, Inbound, Link, LinkError, NODE_NAME, Outbound, TargetStartMode,
     remote_pair,
 };
-use crate::{InvalidEpisode, Outcome, Progress, train_from};
 
 /// Topics and services as written in code (remappable).
 pub const TARGET_TOPIC: &str = "/puck_tracker/target_puck";

@@ -3,7 +3,7 @@
 //! decisions of `train` with the same seed, for time-indexed HiREPS and for the episodic
 //! baseline; and the learner's `Episodic` adapter is bit for bit the `Concatenated` task.
 
-use episode_manager::{EpisodeError, Policy, Task, TaskError, Transition, train};
+use episode_loop::{EpisodeError, Policy, Task, TaskError, Transition, train};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::msg::{DecisionRequest, EpisodeResult};
 use learner::node::{Algorithm, Answer, Config, LearnerNode, NodeError};

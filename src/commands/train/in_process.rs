@@ -3,8 +3,8 @@
 use std::path::Path;
 
 use anyhow::Result;
-use episode_manager::EpisodeRecord;
-use episode_manager::Task;
+use episode_loop::EpisodeRecord;
+use episode_loop::Task;
 use indicatif::ProgressBar;
 use learner::{HirepsConfig, Learner};
 

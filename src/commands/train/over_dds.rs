@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use episode_manager::EpisodeRecord;
+use episode_loop::EpisodeRecord;
 use hockey_msgs::msg::EpisodeResult;
 use indicatif::ProgressBar;
 use learner::HirepsConfig;
