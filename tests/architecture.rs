@@ -1,13 +1,13 @@
 //! docs/architecture.md is the crate graph as `cargo metadata` describes the workspace: each
 //! crate with the sentence of its manifest's `description` (what it owns) and the workspace
-//! crates it depends on, the optional (feature-gated) ones drawn dashed. This test renders it
-//! again and fails when the file is not current; `scripts/architecture.sh` rewrites it.
+//! crates it depends on, the optional (feature-gated) ones drawn dashed, then a fixed section
+//! on the node template. This test renders it again and fails when the file is not current;
+//! `scripts/architecture.sh` rewrites it.
+
+mod workspace;
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::Command;
-
-use serde_json::Value;
 
 /// One workspace crate: its manifest path, description and workspace dependencies.
 struct Crate {
@@ -19,24 +19,7 @@ struct Crate {
 
 fn workspace() -> BTreeMap<String, Crate> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let output = Command::new(env!("CARGO"))
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--offline",
-        ])
-        .current_dir(root)
-        .output()
-        .expect("cargo runs");
-    assert!(
-        output.status.success(),
-        "cargo metadata: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let metadata: Value = serde_json::from_slice(&output.stdout).expect("cargo metadata is JSON");
-    let packages = metadata["packages"].as_array().expect("packages");
+    let packages = workspace::packages();
     let names: Vec<&str> = packages.iter().filter_map(|p| p["name"].as_str()).collect();
     packages
         .iter()
@@ -110,8 +93,30 @@ fn render(crates: &BTreeMap<String, Crate>) -> String {
             deps.join(", ")
         ));
     }
+    out.push_str(NODE_TEMPLATE);
     out
 }
+
+/// The fixed section on how every node crate is built (`tests/node_template.rs` holds them to
+/// it).
+const NODE_TEMPLATE: &str = "\n## The node template\n\n\
+    The seven node crates (`dmp_executor`, `episode_manager`, `game_markers`, `learner`, \
+    `puck_tracker`, `simulator`, `state_publisher`) are built alike, and \
+    `tests/node_template.rs` names each item below with its type:\n\n\
+    - `node`, without DDS: `NODE_NAME`, the node's name as written in code and its binary's; \
+    `DEFAULT_PARAMS`, its `params/<node>.yaml` compiled in (named `embedded \
+    params/<node>.yaml` in messages, by `ros_common::embedded_params_label`; the tracker has \
+    no such file and compiles in one that sets no key); `Config`, the parameters it reads \
+    from them, under every `--params-file` and `-p`; and every decision of the node, \
+    unit-tested without DDS (a rule that waits takes the time from its caller, as the \
+    executor's `CommandHold`; the manager's progress and results files are its `journal`).\n\
+    - `ros`, the DDS runner (feature `ros`): `builder(RosArgs) -> \
+    ros_common::Result<RosNodeBuilder>`, the node named `NODE_NAME` on `DEFAULT_PARAMS` and \
+    the arguments; `start(&mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>>`, which \
+    reads `Config`, creates the endpoints and spawns the one task that owns them; and \
+    `run_node`, the binary's body, in every node `ros_common::serve(builder(ros_args)?, \
+    &own_args, start)`: it stops the task at Ctrl-C or SIGTERM and returns when the task \
+    ends, `Ok` when the node is done (the episode manager after its episodes).\n";
 
 #[test]
 fn the_architecture_page_is_the_crate_graph() {

@@ -4,12 +4,11 @@
 //! the node reads it (through ros_config, without DDS), and each `NODE_NAME` is checked against
 //! the crate's binary in `cargo metadata`.
 
+mod workspace;
+
 use std::future::Future;
-use std::path::Path;
-use std::process::Command;
 
 use ros_common::{NodeParams, NodeTask, ParamFile, RosArgs, RosNode, RosNodeBuilder};
-use serde_json::Value;
 
 /// Holds a node's `ros::run_node` to its signature: an async fn of the ROS arguments and the
 /// others, as `ros_common::node_main` runs it.
@@ -32,24 +31,7 @@ fn embedded_config<T: serde::de::DeserializeOwned>(node_name: &str, defaults: &s
 
 /// The binaries of the workspace package `package`, from `cargo metadata`.
 fn binaries(package: &str) -> Vec<String> {
-    let output = Command::new(env!("CARGO"))
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--offline",
-        ])
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")))
-        .output()
-        .expect("cargo runs");
-    assert!(
-        output.status.success(),
-        "cargo metadata: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let metadata: Value = serde_json::from_slice(&output.stdout).expect("cargo metadata is JSON");
-    let packages = metadata["packages"].as_array().expect("packages");
+    let packages = workspace::packages();
     let found = packages
         .iter()
         .find(|p| p["name"] == package)
