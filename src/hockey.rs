@@ -208,6 +208,15 @@ impl HockeyTask {
         }
     }
 
+    /// The target puck's start of an episode run over DDS with reset seed `seed` (what the
+    /// simulator node drew it from; a fixed start ignores it).
+    pub fn episode_start_from_seed(&self, seed: u64) -> [f64; 2] {
+        match self.target_start {
+            TargetStart::Random => self.world.target_start_from_seed(seed),
+            TargetStart::Fixed => self.world.config().scene.target_start_mean_xy_m,
+        }
+    }
+
     /// The model-based learner's settings for this world: its defaults, with the final reward
     /// being this world's zones.
     pub fn model_config(&self) -> ModelConfig {

@@ -21,9 +21,10 @@ use crate::report::{self, StrikePaths};
 use ros_common::ParamValue;
 
 /// The pucks' paths of an episode run over DDS, replayed in the simulator library from its
-/// reset seed and primitives (the world is deterministic: the same strikes).
+/// reset seed and primitives (the world is deterministic: the same strikes); `task` has the
+/// run's target start.
 fn replay(task: &mut HockeyTask, reset_seed: u64, omegas: &[Vec<f64>]) -> Result<Vec<StrikePaths>> {
-    let start = task.world().target_start_from_seed(reset_seed);
+    let start = task.episode_start_from_seed(reset_seed);
     task.start_episode(start);
     for omega in omegas {
         task.strike(omega)?;
@@ -48,6 +49,7 @@ pub(super) fn run(
     bar: &ProgressBar,
 ) -> Result<Vec<EpisodeRecord>> {
     let mut task = HockeyTask::embedded()?;
+    task.set_target_start(args.target_start);
     let initial = args.initial_policy(&mut task)?;
     let depth = args.state_source == StateSource::Depth;
     let state = dir.join("state");
@@ -149,6 +151,7 @@ pub(super) fn run(
     };
     // After every update, the episode that triggered it, as in process.
     let mut live = HockeyTask::embedded()?;
+    live.set_target_start(args.target_start);
     let mut on_update = |result: &EpisodeResult| {
         let sample = learner::msg::episode_sample(result);
         let drawn = replay(&mut live, result.seed, &sample.omegas).and_then(|strikes| {
