@@ -48,11 +48,9 @@ pub enum ConfigError {
 
 /// The node's name as written in code: its binary and its section in the parameter files.
 pub const NODE_NAME: &str = "puck_tracker";
-/// The node's compiled-in parameter file. There is no `params/puck_tracker.yaml`: every key
-/// is optional, its default that of [`Config::default`], so this file sets none.
-/// `params/kinect.yaml` spells the defaults out for a real camera but cannot be compiled in:
-/// it sets `camera.orientation_xyzw`, so a `camera.rpy_rad` given over it would be refused.
-pub const DEFAULT_PARAMS: &str = "puck_tracker:\n  ros__parameters: {}\n";
+/// `params/puck_tracker.yaml`, compiled in: every key is optional, its default that of
+/// [`Config::default`], so the file sets none (it says why `params/kinect.yaml` is not it).
+pub const DEFAULT_PARAMS: &str = include_str!("../../../params/puck_tracker.yaml");
 
 /// The node's parameters (all optional; unknown keys are rejected by ros_common).
 ///
