@@ -105,8 +105,8 @@ const NODE_TEMPLATE: &str = "\n## The node template\n\n\
     `tests/node_template.rs` names each item below with its type:\n\n\
     - `node`, without DDS: `NODE_NAME`, the node's name as written in code and its binary's; \
     `DEFAULT_PARAMS`, its `params/<node>.yaml` compiled in (named `embedded \
-    params/<node>.yaml` in messages, by `ros_common::embedded_params_label`; the tracker has \
-    no such file and compiles in one that sets no key); `Config`, the parameters it reads \
+    params/<node>.yaml` in messages, by `ros_config::params::embedded_params_label`; the \
+    tracker's sets no key); `Config`, the parameters it reads \
     from them, under every `--params-file` and `-p`; and every decision of the node, \
     unit-tested without DDS (a rule that waits takes the time from its caller, as the \
     executor's `CommandHold`; the manager's progress and results files are its `journal`).\n\

@@ -22,8 +22,11 @@ where
 /// The node's configuration on its embedded defaults alone, as `RosNode::config` reads it:
 /// the file under the label its builder gives it, then the (empty) `--ros-args`.
 fn embedded_config<T: serde::de::DeserializeOwned>(node_name: &str, defaults: &str) -> T {
-    let file = ParamFile::parse(ros_common::embedded_params_label(node_name), defaults)
-        .unwrap_or_else(|e| panic!("{node_name}: {e}"));
+    let file = ParamFile::parse(
+        ros_common::params::embedded_params_label(node_name),
+        defaults,
+    )
+    .unwrap_or_else(|e| panic!("{node_name}: {e}"));
     NodeParams::load(&format!("/{node_name}"), &[file], &RosArgs::default())
         .and_then(|params| params.deserialize())
         .unwrap_or_else(|e| panic!("{node_name}: {e}"))

@@ -133,10 +133,8 @@ impl Config {
     fn from_embedded(files: &[(&str, &str)]) -> Result<Self, NodeError> {
         let files = files
             .iter()
-            // The label of `ros_common::embedded_params_label`, which this module, DDS-free,
-            // cannot reach (ros_common is behind the `ros` feature).
             .map(|(name, text)| {
-                ros_config::ParamFile::parse(format!("embedded params/{name}.yaml"), text)
+                ros_config::ParamFile::parse(ros_config::params::embedded_params_label(name), text)
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok(ros_config::NodeParams::resolve(&format!("/{NODE_NAME}"), &files, &[]).deserialize()?)

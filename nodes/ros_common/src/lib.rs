@@ -65,7 +65,7 @@ pub use main_support::{NodeTask, TaskEnd, node_main, node_main_with_args, serve}
 pub use network::{assert_loopback_only_network, network_interfaces};
 pub use node::{
     DiscoveredWriters, MAX_DOMAIN_ID, RosNode, RosNodeBuilder, announce_type_hash,
-    domain_id_from_env, embedded_params_label, message_type_name, parse_domain_id, shutdown_signal,
+    domain_id_from_env, message_type_name, parse_domain_id, shutdown_signal,
 };
 pub use ros_config::{
     NameResolver, NodeParams, ParamFile, ParamValue, RosArgs, args, fs, names, params,

@@ -24,7 +24,7 @@ use crate::args::RosArgs;
 use crate::clock::{Clock, SimClock, WallClock};
 use crate::error::{Error, Result};
 use crate::names::NameResolver;
-use crate::params::{NodeParams, ParamFile, ParamValue};
+use crate::params::{NodeParams, ParamFile, ParamValue, embedded_params_label};
 use crate::qos;
 
 /// Highest DDS domain: the RTPS ports (7400 + 250 * id + offsets) must fit in 16 bits.
@@ -146,13 +146,6 @@ fn node_options(params: &NodeParams, rosout: bool) -> NodeOptions {
         options = options.declare_parameter(name, ros_value(value));
     }
     options.parameter_validator(Box::new(read_only(params)))
-}
-
-/// How messages name the parameter file compiled into the node `node_name` (as written in
-/// code): `embedded params/<node_name>.yaml`, after the file of the repository it is made from,
-/// so that it is not mistaken for a `--params-file` of the same name.
-pub fn embedded_params_label(node_name: &str) -> String {
-    format!("embedded params/{node_name}.yaml")
 }
 
 /// Aborts a task when dropped.

@@ -87,6 +87,13 @@ use crate::args::RosArgs;
 use crate::error::{Error, Result};
 
 pub use ser::to_params;
+
+/// How messages name the parameter file compiled into the node `node_name` (as written in
+/// code): `embedded params/<node_name>.yaml`, after the file of the repository it is made from,
+/// so that it is not mistaken for a `--params-file` of the same name.
+pub fn embedded_params_label(node_name: &str) -> String {
+    format!("embedded params/{node_name}.yaml")
+}
 pub(crate) use yaml::parse_value;
 
 /// A ROS 2 parameter value, with the types a parameter file or `-p` rule can give

@@ -4,5 +4,3 @@
 /// The simulator's parameters (`params/simulator.yaml`, ROS 2 parameter YAML of the
 /// `simulator` node).
 pub const SIMULATOR_PARAMS: &str = include_str!("../../../params/simulator.yaml");
-/// How the `simulator` node labels [`SIMULATOR_PARAMS`], its compiled-in defaults, in messages.
-pub const SIMULATOR_PARAMS_LABEL: &str = "embedded params/simulator.yaml";

@@ -8,7 +8,7 @@
 //! is one of [`SimulatorConfig::validate`]. `params/simulator.yaml` holds the calibrated values.
 //!
 //! The `simulator` node reads the same keys from its effective parameters (its embedded
-//! defaults, `--params-file` and `-p`), as [`crate::node::NodeConfig`].
+//! defaults, `--params-file` and `-p`), as [`crate::node::Config`].
 
 use std::path::Path;
 
@@ -158,7 +158,7 @@ impl SimulatorConfig {
 
     /// The configuration from one node's effective parameters (e.g. [`NodeParams::load`] with
     /// `-p` rules), validated. Every parameter must be one of this struct's: a node's own keys
-    /// are errors here (the `simulator` node reads them into [`crate::node::NodeConfig`]).
+    /// are errors here (the `simulator` node reads them into [`crate::node::Config`]).
     pub fn from_params(params: &NodeParams) -> Result<Self, SimError> {
         let config: Self = params.deserialize()?;
         config.validate()?;

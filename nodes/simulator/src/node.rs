@@ -524,8 +524,10 @@ mod tests {
     /// The node's effective parameters as `ros::run_node` has `RosNodeBuilder::build` load
     /// them: the embedded defaults, then the `--params-file`s and `-p` rules of `args`.
     fn node_params(args: &RosArgs) -> Result<NodeParams, ros_config::Error> {
-        let defaults =
-            ParamFile::parse(ros_common::embedded_params_label(NODE_NAME), DEFAULT_PARAMS)?;
+        let defaults = ParamFile::parse(
+            ros_common::params::embedded_params_label(NODE_NAME),
+            DEFAULT_PARAMS,
+        )?;
         NodeParams::load("/simulator", &[defaults], args)
     }
 
