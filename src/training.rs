@@ -64,7 +64,7 @@ pub fn learn<T: Task>(
     mut inspect: impl FnMut(&T, &EpisodeRecord),
 ) -> Result<Vec<EpisodeRecord>> {
     let mut recent = Vec::new();
-    let log = episode_manager::train(task, learner, seed, episodes, |task, outcome| {
+    let log = episode_loop::train(task, learner, seed, episodes, |task, outcome| {
         let Outcome::Valid(r) = outcome else { return };
         inspect(task, r);
         recent.push(r.sample.total_reward());
@@ -139,8 +139,8 @@ pub fn heldout_reward<T: Task>(task: &mut T, learner: &Learner) -> Option<f64> {
     let mut policy = MeanPolicy::new(learner);
     let returns: Vec<f64> = (0..HELDOUT_EPISODES)
         .filter_map(|i| {
-            let mut rng = episode_manager::episode_rng(HELDOUT_SEED, i);
-            episode_manager::play_episode(task, &mut policy, &mut rng)
+            let mut rng = episode_loop::episode_rng(HELDOUT_SEED, i);
+            episode_loop::play_episode(task, &mut policy, &mut rng)
                 .ok()
                 .map(|e| e.total_reward())
         })

@@ -27,9 +27,7 @@ pub fn run(args: &EvaluateArgs) -> Result<()> {
     task.set_target_start(args.target_start);
     if args.print_heldout_starts {
         let starts: Vec<[f64; 2]> = (0..training::HELDOUT_EPISODES)
-            .map(|i| {
-                task.episode_start(&mut episode_manager::episode_rng(training::HELDOUT_SEED, i))
-            })
+            .map(|i| task.episode_start(&mut episode_loop::episode_rng(training::HELDOUT_SEED, i)))
             .collect();
         println!("{}", serde_json::to_string(&starts)?);
         return Ok(());

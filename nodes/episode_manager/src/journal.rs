@@ -13,7 +13,7 @@ use hockey_msgs::msg::EpisodeResult;
 use ros_common::fs::write_durably;
 use serde::{Deserialize, Serialize};
 
-use crate::Progress;
+use episode_loop::Progress;
 
 /// The format a progress file names, so that another file is never taken for one.
 pub const PROGRESS_FORMAT: &str = "hockey-hireps/episode-manager-progress v1";

@@ -10,10 +10,6 @@ pub mod ros;
 
 use episode_loop::TaskError;
 
-// Still named by this path: in the launcher (src/training.rs, src/commands/evaluate.rs), the
-// node's journal (journal.rs) and its tests (tests/learner_node.rs).
-pub use episode_loop::{EpisodeRecord, Progress, episode_rng, play_episode, train};
-
 /// A remote failure loses only its episode, as the world's own would.
 impl From<node::RemoteError> for TaskError {
     fn from(error: node::RemoteError) -> Self {

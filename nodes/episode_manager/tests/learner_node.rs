@@ -192,7 +192,7 @@ fn concatenated_run(config: &Config) -> (Vec<Vec<f64>>, Vec<String>) {
 
 /// Every episode's omegas concatenated, and every update's report (`Debug`, so NaN == NaN and
 /// floats compare bit for bit).
-fn omegas_and_updates(records: &[episode_manager::EpisodeRecord]) -> (Vec<Vec<f64>>, Vec<String>) {
+fn omegas_and_updates(records: &[episode_loop::EpisodeRecord]) -> (Vec<Vec<f64>>, Vec<String>) {
     let omegas = records.iter().map(|r| r.sample.omegas.concat()).collect();
     let updates: Vec<String> = records
         .iter()
