@@ -225,9 +225,23 @@ impl Ros2 {
         run(command, limit)
     }
 
-    /// `ros2 ARGS...` that must succeed within 30 s.
+    /// `ros2 ARGS...` that must succeed within 30 s. A `--no-daemon` command discovers the graph
+    /// for a moment only and says "Node not found" when a busy machine's discovery took longer
+    /// (as a user at the shell would, it is asked again, up to three times).
     fn ros2_ok(&self, args: &[&str]) -> String {
-        self.ros2(args, Duration::from_secs(30)).ok().stdout
+        let mut attempts = 0;
+        loop {
+            attempts += 1;
+            let ran = self.ros2(args, Duration::from_secs(30));
+            let undiscovered = ran.stderr.contains("Node not found");
+            if !undiscovered || attempts == 3 {
+                return ran.ok().stdout;
+            }
+            eprintln!(
+                "`ros2 {}`: node not found yet, asking again",
+                args.join(" ")
+            );
+        }
     }
 
     /// `tests/ros2/peer.py ARGS...` as a command.
