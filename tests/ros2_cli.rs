@@ -226,20 +226,29 @@ impl Ros2 {
     }
 
     /// `ros2 ARGS...` that must succeed within 30 s. A `--no-daemon` command discovers the graph
-    /// for a moment only and says "Node not found" when a busy machine's discovery took longer
-    /// (as a user at the shell would, it is asked again, up to three times).
+    /// for a moment only: on a busy machine it may not have found the node or its parameter
+    /// services yet ("Node not found", "Unable to find node", "Wait for service timed out", or a
+    /// `param` command that prints nothing). A user at the shell asks again; so does this, up to
+    /// three times, saying so on stderr.
     fn ros2_ok(&self, args: &[&str]) -> String {
+        const UNDISCOVERED: [&str; 3] = [
+            "Node not found",
+            "Unable to find node",
+            "Wait for service timed out",
+        ];
         let mut attempts = 0;
         loop {
             attempts += 1;
             let ran = self.ros2(args, Duration::from_secs(30));
-            let undiscovered = ran.stderr.contains("Node not found");
+            let undiscovered = UNDISCOVERED.iter().any(|m| ran.stderr.contains(m))
+                || (args.first() == Some(&"param") && ran.stdout.trim().is_empty());
             if !undiscovered || attempts == 3 {
                 return ran.ok().stdout;
             }
             eprintln!(
-                "`ros2 {}`: node not found yet, asking again",
-                args.join(" ")
+                "`ros2 {}`: the graph not discovered yet ({}), asking again",
+                args.join(" "),
+                ran.stderr.trim()
             );
         }
     }
