@@ -60,9 +60,9 @@ learner:
       hyperparameter_iterations: 25
       max_latent_fraction: 0.9      # trust region: drop a virtual episode beyond it
       pool_steps: true              # one model for all strikes (the same physics each time)
-      zone_reward:                  # the known final reward (the episode manager's zones)
-        centre: [0.0, 0.0]
-        edges: [1.4, 1.8, 2.2, 2.6]
+      zone_reward:                  # the known final reward: the referee's zones (params/simulator.yaml reward)
+        base_xy_m: [0.0, 0.0]
+        edges_m: [1.4, 1.8, 2.2, 2.6]
     # Checkpoint directory ("" = none): the learner, its recorded episodes and the current
     # episode's answers, written after every change; a restarted node resumes from it.
     checkpoint_dir: ""

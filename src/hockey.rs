@@ -15,7 +15,7 @@ use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samp
 use episode_loop::{Task, TaskError, Transition};
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
-use learner::{InitialPolicy, ModelConfig, ProblemShape, ZoneReward};
+use learner::{InitialPolicy, ModelConfig, ProblemShape};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig, TrackerError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -220,12 +220,8 @@ impl HockeyTask {
     /// The model-based learner's settings for this world: its defaults, with the final reward
     /// being this world's zones.
     pub fn model_config(&self) -> ModelConfig {
-        let reward = &self.world.config().reward;
         ModelConfig {
-            zone_reward: ZoneReward {
-                centre: reward.base_xy_m.to_vec(),
-                edges: reward.edges_m.clone(),
-            },
+            zone_reward: self.world.config().reward.clone(),
             ..ModelConfig::default()
         }
     }
@@ -442,9 +438,9 @@ impl Task for HockeyTask {
 mod tests {
     use super::*;
 
-    /// The model-based learner imagines final rewards with its own copy of the zones (the
-    /// learner crate cannot see robot_model's): it must score every floor point as the world
-    /// does, on both sides of every border, with the base off the origin too.
+    /// The model-based learner imagines final rewards with the world's zones: it scores every
+    /// floor point as the referee does, on both sides of every border, with the base off the
+    /// origin too.
     #[test]
     fn the_models_final_reward_is_the_worlds_zone_reward() {
         let mut task = HockeyTask::embedded().expect("the embedded task builds");
@@ -465,7 +461,11 @@ mod tests {
                         base_xy_m[1] + distance * angle.sin(),
                     ];
                     let world = task.world().config().reward.zone_reward(point);
-                    assert_eq!(model.final_reward(&point), f64::from(world), "{point:?}");
+                    assert_eq!(
+                        model.known_reward().final_reward(&point),
+                        f64::from(world),
+                        "{point:?}"
+                    );
                 }
             }
         }

@@ -228,7 +228,10 @@ mod tests {
         let model = config.model_config();
         let task = ViaPointTask::new(config, Algorithm::ModelBased);
         for state in [[0.3, 0.0], [-0.25, 0.4], [0.02, -1.0], [1.5, 0.2]] {
-            let (imagined, real) = (model.final_reward(&state), task.final_reward(&state));
+            let (imagined, real) = (
+                model.known_reward().final_reward(&state),
+                task.final_reward(&state),
+            );
             assert!(
                 (imagined - real).abs() < 1e-12,
                 "{state:?}: {imagined} vs {real}"

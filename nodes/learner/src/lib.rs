@@ -58,6 +58,6 @@ pub use config::{HirepsConfig, KappaMode};
 pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
 pub use hireps::{Hireps, InitialPolicy};
-pub use model_based::{ModelBased, ModelConfig, NearestTargetReward, ZoneReward};
+pub use model_based::{FinalReward, ModelBased, ModelConfig, NearestTargetReward};
 // The protocol types the learner shares with the episode loop, under their old names here.
 pub use episode_loop::{Decision, EpisodeSample, HealthReport, ModelHealth, ProblemShape};

@@ -7,7 +7,7 @@
 //! episodes. At every update the learner imagines `virtual_episodes` episodes: s_1 drawn from the
 //! observed initial states, (o_k, omega_k) from the current policies, s_{k+1} and R_k sampled
 //! from the models' predictive distributions (so model uncertainty shows as outcome spread), the
-//! final reward from the task's known one ([`ZoneReward`] for robot hockey,
+//! final reward from the task's known one ([`FinalReward`]: [`RewardZones`] for robot hockey,
 //! [`NearestTargetReward`] for the via-point task). The unchanged time-indexed update then runs on
 //! the real episodes of its reuse window (the anchor) plus the virtual ones.
 //!
@@ -31,60 +31,48 @@ use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use robot_model::reward::RewardZones;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-/// A known final reward: the index (1, 2, ...) of the distance band of the state's first
-/// coordinates from `centre` (`edges` ascending), 0 outside every band. Robot hockey's zones.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ZoneReward {
-    /// The point distances are measured from, in the state's first `centre.len()` coordinates.
-    pub centre: Vec<f64>,
-    /// Band borders, strictly increasing: band j (reward j) is `edges[j-1] <= d < edges[j]`.
-    pub edges: Vec<f64>,
+/// A task's known final reward, the one the model-based learner scores its imagined final
+/// states with: robot hockey's zones ([`RewardZones`], whose owner is `robot_model`, the same
+/// zones the referee judges) or the via-point task's [`NearestTargetReward`].
+pub trait FinalReward {
+    /// The reward of a final state.
+    fn final_reward(&self, final_state: &[f64]) -> f64;
 }
 
-impl ZoneReward {
-    /// The reward of a final state.
-    pub fn reward(&self, state: &[f64]) -> f64 {
-        let distance = state
-            .iter()
-            .zip(&self.centre)
-            .map(|(s, c)| (s - c) * (s - c))
-            .sum::<f64>()
-            .sqrt();
-        // Bands are [edges[j-1], edges[j]); partition_point counts the borders at or below d.
-        let passed = self.edges.partition_point(|edge| *edge <= distance);
-        if passed == 0 || passed == self.edges.len() {
-            0.0
-        } else {
-            passed as f64
+/// The zone the state's first two coordinates (the target puck's position on the floor) lie in.
+impl FinalReward for RewardZones {
+    fn final_reward(&self, final_state: &[f64]) -> f64 {
+        match final_state {
+            [x, y, ..] => f64::from(self.zone_reward([*x, *y])),
+            _ => 0.0,
         }
     }
+}
 
-    fn validate(&self, state_dim: usize) -> Result<()> {
-        let bad = |value: String, expected| LearnerError::InvalidConfig {
-            field: "model.zone_reward",
-            value,
-            expected,
-        };
-        if self.centre.is_empty() || self.centre.len() > state_dim {
-            return Err(bad(
-                format!("centre {:?}", self.centre),
-                "1 to state_dim coordinates",
-            ));
-        }
-        crate::error::expect_finite("model.zone_reward.centre", &self.centre)?;
-        let increasing = self.edges.windows(2).all(|w| w[0] < w[1]);
-        if self.edges.len() < 2 || !increasing || self.edges.iter().any(|e| !e.is_finite()) {
-            return Err(bad(
-                format!("edges {:?}", self.edges),
-                "at least two finite, strictly increasing borders",
-            ));
-        }
-        Ok(())
+/// Checks `zones` for a state of `state_dim` coordinates; the error names the key.
+fn validate_zones(zones: &RewardZones, state_dim: usize) -> Result<()> {
+    let bad = |value: String, expected| LearnerError::InvalidConfig {
+        field: "model.zone_reward",
+        value,
+        expected,
+    };
+    if state_dim < 2 {
+        return Err(bad(
+            format!("a state of {state_dim} coordinates"),
+            "a state whose first two coordinates are a floor position",
+        ));
     }
+    crate::error::expect_finite("model.zone_reward.base_xy_m", &zones.base_xy_m)?;
+    zones.validate().map_err(|e| {
+        bad(
+            format!("edges_m {:?}: {e}", zones.edges_m),
+            "at least two finite, strictly increasing borders",
+        )
+    })
 }
 
 /// A known final reward: minus the weighted squared distance of the final state to the nearest
@@ -99,9 +87,8 @@ pub struct NearestTargetReward {
     pub weights: Vec<f64>,
 }
 
-impl NearestTargetReward {
-    /// The reward of a final state.
-    pub fn reward(&self, state: &[f64]) -> f64 {
+impl FinalReward for NearestTargetReward {
+    fn final_reward(&self, state: &[f64]) -> f64 {
         let cost = |target: &Vec<f64>| {
             target
                 .iter()
@@ -112,7 +99,9 @@ impl NearestTargetReward {
         };
         -self.targets.iter().map(cost).fold(f64::INFINITY, f64::min)
     }
+}
 
+impl NearestTargetReward {
     fn validate(&self, state_dim: usize) -> Result<()> {
         let bad = |value: String, expected| LearnerError::InvalidConfig {
             field: "model.target_reward",
@@ -169,7 +158,7 @@ pub struct ModelConfig {
     /// One model for all steps (the same physics before every strike) instead of one per step.
     pub pool_steps: bool,
     /// The known final reward of the task (robot hockey's zones) ...
-    pub zone_reward: ZoneReward,
+    pub zone_reward: RewardZones,
     /// ... or, when set, this one instead (the via-point task's). Left out when unset: ROS 2
     /// parameters have no null, and `hockey train` passes the model to the learner node as
     /// parameters.
@@ -186,9 +175,9 @@ impl Default for ModelConfig {
             hyperparameter_iterations: 25,
             max_latent_fraction: 0.9,
             pool_steps: true,
-            zone_reward: ZoneReward {
-                centre: vec![0.0, 0.0],
-                edges: vec![1.4, 1.8, 2.2, 2.6],
+            zone_reward: RewardZones {
+                base_xy_m: [0.0, 0.0],
+                edges_m: vec![1.4, 1.8, 2.2, 2.6],
             },
             target_reward: None,
         }
@@ -226,15 +215,15 @@ impl ModelConfig {
         }
         match &self.target_reward {
             Some(target) => target.validate(shape.state_dim),
-            None => self.zone_reward.validate(shape.state_dim),
+            None => validate_zones(&self.zone_reward, shape.state_dim),
         }
     }
 
-    /// The known final reward of a final state.
-    pub fn final_reward(&self, state: &[f64]) -> f64 {
+    /// The known final reward: the target reward when set, else the zones.
+    pub fn known_reward(&self) -> &dyn FinalReward {
         match &self.target_reward {
-            Some(target) => target.reward(state),
-            None => self.zone_reward.reward(state),
+            Some(target) => target,
+            None => &self.zone_reward,
         }
     }
 }
@@ -491,7 +480,10 @@ impl ModelBased {
             }
         }
         for (episode, _) in &mut episodes {
-            episode.final_reward = self.model.final_reward(&episode.states[shape.steps]);
+            episode.final_reward = self
+                .model
+                .known_reward()
+                .final_reward(&episode.states[shape.steps]);
         }
         Ok(episodes)
     }
@@ -563,14 +555,14 @@ mod tests {
             targets: vec![vec![-0.3, 0.0], vec![0.3, 0.0]],
             weights: vec![100.0, 1.0],
         };
-        assert_eq!(target.reward(&[0.3, 0.0]), 0.0);
-        assert!((target.reward(&[-0.2, 0.5]) - (-100.0 * 0.01 - 0.25)).abs() < 1e-12);
+        assert_eq!(target.final_reward(&[0.3, 0.0]), 0.0);
+        assert!((target.final_reward(&[-0.2, 0.5]) - (-100.0 * 0.01 - 0.25)).abs() < 1e-12);
         let config = ModelConfig {
             target_reward: Some(target),
             ..ModelConfig::default()
         };
         assert_eq!(
-            config.final_reward(&[0.3, 0.0]),
+            config.known_reward().final_reward(&[0.3, 0.0]),
             0.0,
             "instead of the zones"
         );
@@ -609,12 +601,13 @@ mod tests {
 
     #[test]
     fn zone_reward_counts_bands_and_gives_nothing_outside() {
-        let zones = ModelConfig::default().zone_reward;
-        assert_eq!(zones.reward(&[1.0, 0.0]), 0.0);
-        assert_eq!(zones.reward(&[1.4, 0.0]), 1.0);
-        assert_eq!(zones.reward(&[0.0, 2.0]), 2.0);
-        assert_eq!(zones.reward(&[2.2, 0.1]), 3.0);
-        assert_eq!(zones.reward(&[2.6, 0.0]), 0.0);
-        assert_eq!(zones.reward(&[5.0, 5.0]), 0.0);
+        let config = ModelConfig::default();
+        let zones = config.known_reward();
+        assert_eq!(zones.final_reward(&[1.0, 0.0]), 0.0);
+        assert_eq!(zones.final_reward(&[1.4, 0.0]), 1.0);
+        assert_eq!(zones.final_reward(&[0.0, 2.0]), 2.0);
+        assert_eq!(zones.final_reward(&[2.2, 0.1]), 3.0);
+        assert_eq!(zones.final_reward(&[2.6, 0.0]), 0.0);
+        assert_eq!(zones.final_reward(&[5.0, 5.0]), 0.0);
     }
 }

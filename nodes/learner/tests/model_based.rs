@@ -4,8 +4,8 @@
 
 use learner::{
     Algorithm, EpisodeSample, HirepsConfig, InitialPolicy, Learner, ModelConfig, ProblemShape,
-    ZoneReward,
 };
+use robot_model::reward::RewardZones;
 
 const SHAPE: ProblemShape = ProblemShape {
     steps: 2,
@@ -15,10 +15,10 @@ const SHAPE: ProblemShape = ProblemShape {
 
 /// Zones at 1-2, 2-3 and 3-4 from the origin; a step moves the state by (omega_0, omega_1) scaled
 /// by a smooth gain that omega_2 sets, so two steps of about 1.6 reach the best zone.
-fn zones() -> ZoneReward {
-    ZoneReward {
-        centre: vec![0.0, 0.0],
-        edges: vec![1.0, 2.0, 3.0, 4.0],
+fn zones() -> RewardZones {
+    RewardZones {
+        base_xy_m: [0.0, 0.0],
+        edges_m: vec![1.0, 2.0, 3.0, 4.0],
     }
 }
 
@@ -68,14 +68,18 @@ fn episode(learner: &mut Learner, start: [f64; 2]) -> EpisodeSample {
         e.options.push(d.option);
         e.omegas.push(d.omega);
     }
-    e.final_reward = zones().edges.windows(2).zip(1..).fold(0.0, |r, (w, zone)| {
-        let d = s[0].hypot(s[1]);
-        if w[0] <= d && d < w[1] {
-            zone as f64
-        } else {
-            r
-        }
-    });
+    e.final_reward = zones()
+        .edges_m
+        .windows(2)
+        .zip(1..)
+        .fold(0.0, |r, (w, zone)| {
+            let d = s[0].hypot(s[1]);
+            if w[0] <= d && d < w[1] {
+                zone as f64
+            } else {
+                r
+            }
+        });
     e.states.push(s);
     e
 }
@@ -180,9 +184,9 @@ fn bad_model_settings_are_refused_by_name() {
         ),
         (
             ModelConfig {
-                zone_reward: ZoneReward {
-                    centre: vec![0.0, 0.0],
-                    edges: vec![2.0, 1.0],
+                zone_reward: RewardZones {
+                    base_xy_m: [0.0, 0.0],
+                    edges_m: vec![2.0, 1.0],
                 },
                 ..ModelConfig::default()
             },

@@ -59,11 +59,11 @@ fn model_keys_are_read_and_checked() -> anyhow::Result<()> {
         "-p",
         "model.virtual_episodes:=40",
         "-p",
-        "model.zone_reward.edges:=[1.0, 2.0]",
+        "model.zone_reward.edges_m:=[1.0, 2.0]",
     ])?;
     assert_eq!(config.algorithm, Algorithm::ModelBased);
     assert_eq!(config.model.virtual_episodes, 40);
-    assert_eq!(config.model.zone_reward.edges, [1.0, 2.0]);
+    assert_eq!(config.model.zone_reward.edges_m, [1.0, 2.0]);
     let e = config_error(&["--ros-args", "-p", "model.virtual_episode:=4"]);
     assert!(e.contains("virtual_episode"), "{e}");
     Ok(())
