@@ -449,6 +449,27 @@ fn json_lines(path: &Path) -> Vec<Value> {
         .collect()
 }
 
+/// The last lines of every log in `dir`, one block per file.
+fn log_tails(dir: &Path) -> String {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|path| {
+            let text = std::fs::read_to_string(path).unwrap_or_default();
+            let lines: Vec<&str> = text.lines().collect();
+            let tail = lines[lines.len().saturating_sub(5)..].join("\n");
+            format!("== {}\n{tail}", path.display())
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 /// Waits until `ready` holds, up to `limit`.
 fn wait_until(limit: Duration, what: &str, mut ready: impl FnMut() -> bool) {
     let deadline = Instant::now() + limit;
@@ -503,9 +524,16 @@ fn a_the_command_line_beside_hockey_train() {
     std::fs::create_dir_all(&out).expect("run dir");
     let _train = hockey_train(&ros2, &out);
     let results = out.join("state/episode_results.jsonl");
-    wait_until(Duration::from_secs(120), "two episodes", || {
-        json_lines(&results).len() >= 2
-    });
+    let started = Instant::now();
+    while json_lines(&results).len() < 2 {
+        // The next run empties this directory: a stalled set says here what each node did.
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "two episodes: not within 120 s; the node logs end:\n{}",
+            log_tails(&out.join("logs"))
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
 
     // ros2 node list / node info
     let listed = ros2.ros2_ok(&["node", "list", "--no-daemon"]);
