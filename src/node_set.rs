@@ -179,7 +179,7 @@ fn start(name: NodeName, args: &[String], log_path: &Path) -> Result<Child> {
 }
 
 /// The last lines of a node's log, for an error message.
-fn log_tail(path: &Path) -> String {
+pub fn log_tail(path: &Path) -> String {
     let text = std::fs::read_to_string(path).unwrap_or_default();
     let lines: Vec<&str> = text.lines().collect();
     lines[lines.len().saturating_sub(8)..].join("\n")

@@ -461,10 +461,11 @@ fn log_tails(dir: &Path) -> String {
     files
         .iter()
         .map(|path| {
-            let text = std::fs::read_to_string(path).unwrap_or_default();
-            let lines: Vec<&str> = text.lines().collect();
-            let tail = lines[lines.len().saturating_sub(5)..].join("\n");
-            format!("== {}\n{tail}", path.display())
+            format!(
+                "== {}\n{}",
+                path.display(),
+                hockey::node_set::log_tail(path)
+            )
         })
         .collect::<Vec<_>>()
         .join("\n")
