@@ -74,14 +74,12 @@ def stick_pose(dynamic, statics, stamp):
 def stick_samples(joint_states, dynamic, statics, limit=300):
     """For the joint states (stamp, names, positions) with the stick's pose in world known
     (`dynamic`: stamp -> child -> edge), that pose, at most `limit` of them."""
-    def pose(stamp):
-        return stick_pose(dynamic, statics, stamp)
-
-    matched = [js for js in joint_states if pose(js[0]) is not None]
-    step = max(1, len(matched) // limit)
+    posed = [(js, stick_pose(dynamic, statics, js[0])) for js in joint_states]
+    posed = [(js, pose) for js, pose in posed if pose is not None]
+    matched = [js for js, _ in posed]
+    step = max(1, len(posed) // limit)
     samples = []
-    for stamp, names, positions in matched[::step]:
-        t, q = pose(stamp)
+    for (stamp, names, positions), (t, q) in posed[::step]:
         samples.append({'stamp': stamp, 'names': names, 'positions': positions,
                         't': t.tolist(), 'q': q.tolist()})
     return matched, samples
