@@ -401,6 +401,8 @@ fn rclpy_reads_the_robot_and_the_game_during_a_run() {
         "{}",
         String::from_utf8_lossy(&peer.stderr)
     );
+    // Kept beside the run for a failure's diagnosis.
+    std::fs::write(dir.join("peer.json"), &peer.stdout).unwrap();
     let summary: Value = serde_json::from_slice(&peer.stdout).unwrap();
     eprintln!(
         "rclpy: {} joint states, {} with their /tf; /robot_description {} s after subscribing",

@@ -468,6 +468,9 @@ struct Session<L> {
     /// With the tracker referee: the strike being judged, and the stamp of the last state.
     tracked: Option<TrackedStrike>,
     last_state_stamp: Time,
+    /// The stamp of the last observation or strike result used: what the manager publishes
+    /// is never stamped before it (see [`Session::header`]).
+    last_event_stamp: Time,
     /// Duration of the last primitive the learner sent (s).
     last_primitive_duration_s: f64,
     /// Episode in flight (from [`Task::begin_episode`]).
@@ -571,6 +574,7 @@ impl<L: Link> Session<L> {
             while let Some(t) = session.targets.pop_front() {
                 if t.header.stamp >= since && t.validate().is_ok() {
                     session.last_state_stamp = t.header.stamp;
+                    session.last_event_stamp = t.header.stamp;
                     return Some(point_xy(&t.point));
                 }
             }
@@ -583,9 +587,13 @@ impl<L: Link> Session<L> {
         })
     }
 
+    /// Now, and never before the last observation used: `/clock` and the pucks are two
+    /// topics DDS does not order, so the clock read may still be at the strike's start when
+    /// its result and the puck at rest have come (a bag replayed by stamps, or the game
+    /// markers, would then show the result before the strike).
     fn header(&self) -> Header {
         Header {
-            stamp: self.link.now(),
+            stamp: self.link.now().max(self.last_event_stamp),
             frame_id: "world".into(),
         }
     }
@@ -615,6 +623,7 @@ pub fn remote_pair<L: Link>(
         referee,
         tracked: None,
         last_state_stamp: Time::default(),
+        last_event_stamp: Time::default(),
         last_primitive_duration_s: 0.0,
         episode: 0,
         step_in_flight: None,
@@ -788,6 +797,7 @@ impl<L: Link> Task for RemoteWorld<L> {
             .into());
         }
         let reward = strike_reward(result.min_distance);
+        s.last_event_stamp = result.header.stamp;
         s.target_in_play = result.target_in_play;
         let next_state = if result.target_in_play {
             s.target_since(result.header.stamp, "after the strike")?
@@ -1028,6 +1038,10 @@ mod tests {
         drop_primitive_of: Option<(u64, u32)>,
         /// Runs this step's trajectory twice (a restarted executor replaying it).
         replay_strike_of: Option<(u64, u32)>,
+        /// How far `/clock` lags the pucks' stamps, ns.
+        clock_lag_ns: i64,
+        /// The stamp of each strike's end, in order.
+        strike_ends: Vec<Time>,
     }
 
     impl FakeNodes {
@@ -1044,6 +1058,8 @@ mod tests {
                 published: Vec::new(),
                 drop_primitive_of: None,
                 replay_strike_of: None,
+                clock_lag_ns: 0,
+                strike_ends: Vec::new(),
             }
         }
 
@@ -1114,6 +1130,7 @@ mod tests {
             self.inbox.push_back(moving);
             self.target = next;
             let end = self.stamp(500_000_000);
+            self.strike_ends.push(end);
             self.inbox.push_back(Inbound::Strike(StrikeResult {
                 header: Header {
                     stamp: end,
@@ -1187,7 +1204,7 @@ mod tests {
         }
 
         fn now(&self) -> Time {
-            Time::from_nanos(self.time_ns).unwrap()
+            Time::from_nanos((self.time_ns - self.clock_lag_ns).max(0)).unwrap()
         }
     }
 
@@ -1246,6 +1263,33 @@ mod tests {
             .filter(|m| matches!(m, Outbound::Strike(_)))
             .count();
         assert_eq!(strikes, 45 * 3);
+    }
+
+    /// A `/clock` that lags the pucks (two topics, unordered) never stamps a strike's account
+    /// before its end, nor an episode's result before its last strike.
+    #[test]
+    fn a_lagging_clock_never_stamps_a_result_before_its_strike() {
+        let mut nodes = FakeNodes::new();
+        nodes.clock_lag_ns = 5_000_000_000;
+        let (_, invalid, nodes) = remote_run(nodes, 4);
+        assert!(invalid.is_empty());
+        let mut last_strike = None;
+        let mut strikes = nodes.strike_ends.iter();
+        for message in &nodes.published {
+            match message {
+                Outbound::Strike(strike) => {
+                    let end = strikes.next().expect("one account per strike");
+                    assert!(strike.header.stamp >= *end, "{strike:?} before {end:?}");
+                    last_strike = Some(strike.header.stamp);
+                }
+                Outbound::Episode(result) => {
+                    let last = last_strike.expect("a strike before the result");
+                    assert!(result.header.stamp >= last, "{result:?} before {last:?}");
+                }
+                Outbound::Decision(_) => {}
+            }
+        }
+        assert!(strikes.next().is_none(), "every strike accounted for");
     }
 
     /// A lost answer costs that episode (published as invalid), not the run; the next episode
