@@ -69,8 +69,11 @@ const TEXT_HEIGHT_M: f64 = 0.12;
 const HISTORY: usize = 512;
 /// A stamp this far before a puck's last one is a restarted clock (a new simulator), ns.
 const CLOCK_RESTART_NS: i128 = 1_000_000_000;
-/// Arrays waiting for the pucks at most; an older one is published as it is.
-const MAX_PENDING: usize = 16;
+/// Arrays waiting for the pucks at most; an older one is published as it is (and counted in
+/// [`Output::published_early`]). Seven arrays an episode (three decisions, three strikes, the
+/// result): this covers a puck stream stalled for about 70 episodes, which a reliable reader
+/// waiting for a repair on a loaded machine does for seconds while the results keep coming.
+pub const MAX_PENDING: usize = 512;
 
 /// Which puck.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -212,6 +215,9 @@ pub struct Output {
     pub markers: Vec<MarkerArray>,
     /// Puck frames.
     pub tf: Option<TFMessage>,
+    /// How many of `markers` went out before the path source's pucks reached their stamp
+    /// (more than [`MAX_PENDING`] were waiting): their pucks and path may end short.
+    pub published_early: usize,
 }
 
 fn color(r: f32, g: f32, b: f32, a: f32) -> ColorRGBA {
@@ -271,7 +277,7 @@ pub struct GameMarkers {
     strike: Option<StrikeScore>,
     finished: Option<EpisodeScore>,
     last_published: Option<Time>,
-    pending: Vec<(Time, View)>,
+    pending: VecDeque<(Time, View)>,
 }
 
 impl GameMarkers {
@@ -300,7 +306,7 @@ impl GameMarkers {
             strike: None,
             finished: None,
             last_published: None,
-            pending: Vec::new(),
+            pending: VecDeque::new(),
         })
     }
 
@@ -350,7 +356,7 @@ impl GameMarkers {
             }
         }
         let tf = self.puck_transform(puck, source, message);
-        let mut markers = self.flush();
+        let (mut markers, published_early) = self.flush();
         if follows && self.pending.is_empty() {
             let period_ns = (self.config.publish_period_s * 1e9) as i128;
             let due = self.reached().filter(|t| {
@@ -362,7 +368,11 @@ impl GameMarkers {
                 markers.push(self.render(t, &view));
             }
         }
-        Ok(Output { markers, tf })
+        Ok(Output {
+            markers,
+            tf,
+            published_early,
+        })
     }
 
     /// The source whose target the path follows (and whose samples make the arrays).
@@ -446,27 +456,34 @@ impl GameMarkers {
     /// The array of a decision or a result at `stamp`, once the pucks have reached it.
     fn now(&mut self, stamp: Time) -> Output {
         let view = self.view();
-        self.pending.push((stamp, view));
+        self.pending.push_back((stamp, view));
+        let (markers, published_early) = self.flush();
         Output {
-            markers: self.flush(),
+            markers,
             tf: None,
+            published_early,
         }
     }
 
-    /// The pending arrays the pucks have reached, in order.
-    fn flush(&mut self) -> Vec<MarkerArray> {
+    /// The pending arrays the pucks have reached, in order, and how many of them went out
+    /// before the pucks reached them.
+    fn flush(&mut self) -> (Vec<MarkerArray>, usize) {
         let reached = self.reached();
         let mut out = Vec::new();
-        while let Some((stamp, _)) = self.pending.first() {
-            let due = reached.is_none_or(|r| nanos(r) >= nanos(*stamp))
-                || self.pending.len() > MAX_PENDING;
-            if !due {
+        let mut early = 0;
+        while let Some((stamp, _)) = self.pending.front() {
+            let reached = reached.is_none_or(|r| nanos(r) >= nanos(*stamp));
+            let overflow = self.pending.len() > MAX_PENDING;
+            if !reached && !overflow {
                 break;
             }
-            let (stamp, view) = self.pending.remove(0);
+            early += usize::from(!reached);
+            let Some((stamp, view)) = self.pending.pop_front() else {
+                break;
+            };
             out.push(self.render(stamp, &view));
         }
-        out
+        (out, early)
     }
 
     fn view(&self) -> View {
@@ -933,6 +950,55 @@ mod tests {
             find(&array, TRUTH_NS, 1).is_none(),
             "no control sample of the new clock yet"
         );
+    }
+
+    #[test]
+    fn a_stalled_puck_stream_holds_the_arrays_until_it_catches_up() {
+        let mut game = markers();
+        let truth = Source::Simulator;
+        for puck in [Puck::Target, Puck::Control] {
+            game.on_puck(puck, truth, &puck_at(time(1, 0), 1.2, 0.0))
+                .unwrap();
+        }
+        // The decisions and results of many episodes come while the pucks wait for a repair.
+        for k in 0..MAX_PENDING as u32 {
+            let out = game
+                .on_decision(&decision(
+                    u64::from(k),
+                    0,
+                    time(2 + k as i32, 0),
+                    [1.2, 0.0],
+                ))
+                .unwrap();
+            assert!(out.markers.is_empty(), "array {k} waits for its pucks");
+        }
+        let over = game
+            .on_decision(&decision(9999, 0, time(9999, 0), [1.2, 0.0]))
+            .unwrap();
+        assert_eq!(
+            (over.markers.len(), over.published_early),
+            (1, 1),
+            "one more than the bound sends the oldest as it is, counted"
+        );
+        let mut stamps = Vec::new();
+        for (puck, sec) in [
+            (Puck::Target, 3),
+            (Puck::Control, 3),
+            (Puck::Target, 10_000),
+        ] {
+            let out = game
+                .on_puck(puck, truth, &puck_at(time(sec, 0), 1.2, 0.0))
+                .unwrap();
+            assert_eq!(out.published_early, 0);
+            stamps.extend(out.markers.iter().map(|a| a.markers[0].header.stamp.sec));
+        }
+        assert_eq!(stamps, [3], "the control puck reached 3 s only");
+        let out = game
+            .on_puck(Puck::Control, truth, &puck_at(time(10_000, 0), 1.2, 0.0))
+            .unwrap();
+        stamps.extend(out.markers.iter().map(|a| a.markers[0].header.stamp.sec));
+        let expected: Vec<i32> = (3..MAX_PENDING as i32 + 2).chain([9999, 10_000]).collect();
+        assert_eq!(stamps, expected, "the rest in order, then the samples' own");
     }
 
     #[test]

@@ -27,7 +27,8 @@ use ros_common::ros2_client::Publisher;
 use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, next_sample, qos};
 
 use crate::node::{
-    Config, DEFAULT_PARAMS, GameMarkers, Geometry, InputProblem, NODE_NAME, Output, Puck, Source,
+    Config, DEFAULT_PARAMS, GameMarkers, Geometry, InputProblem, MAX_PENDING, NODE_NAME, Output,
+    Puck, Source,
 };
 
 /// The markers (published).
@@ -68,6 +69,14 @@ impl Publishers {
     async fn send(&self, what: &str, outcome: Result<Output, InputProblem>) {
         match outcome {
             Ok(output) => {
+                if output.published_early > 0 {
+                    log::warn!(
+                        "{}: {} array(s) published before the path source's pucks reached \
+                         them ({MAX_PENDING} were waiting): their pucks and path may end short",
+                        self.fqn,
+                        output.published_early
+                    );
+                }
                 if let Some(tf) = output.tf
                     && let Err(e) = self.tf.async_publish(tf).await
                 {
