@@ -257,6 +257,18 @@ def cmd_params(args):
     return 1 if failures else 0
 
 
+def discover(node, topics, at_least, timeout):
+    """Spins until each of `topics` has `at_least` endpoints of other nodes (a new participant
+    learns a busy graph's endpoints over seconds), then a second more for the matches to
+    settle; gives up after `timeout` s, leaving what is missing to the caller's report."""
+    def others(topic):
+        return [e for e in (node.get_publishers_info_by_topic(topic)
+                            + node.get_subscriptions_info_by_topic(topic))
+                if e.node_name != node.get_name()]
+    spin_until(node, lambda: all(len(others(t)) >= at_least for t in topics), timeout)
+    spin_until(node, lambda: False, 1.0)
+
+
 def cmd_hashes(args):
     from rosidl_runtime_py.utilities import get_message
     node = Node('hash_prober')
@@ -264,7 +276,7 @@ def cmd_hashes(args):
     # An rclpy endpoint of each type, so that its hash (from the type support) is compared too.
     publishers = [node.create_publisher(get_message(t), topic, QoSProfile(depth=1))
                   for topic, t in topics]
-    spin_until(node, lambda: False, args.seconds)
+    discover(node, [topic for topic, _ in topics], 1, args.seconds)
     report = {}
     for topic, _ in topics:
         endpoints = (node.get_publishers_info_by_topic(topic)
@@ -300,7 +312,7 @@ def cmd_qos(args):
                         msg, topic, lambda _m: None, profile)))
                 else:
                     probes.append((topic, name, node.create_publisher(msg, topic, profile)))
-        spin_until(node, lambda: False, args.seconds)
+        discover(node, [topic for topic, _ in topics], 1, args.seconds)
         for topic, name, probe in probes:
             if side == 'reader':
                 others = [e for e in node.get_publishers_info_by_topic(topic)
@@ -338,10 +350,10 @@ def main():
     p.add_argument('--timeout', type=float, default=5.0)
     p = sub.add_parser('hashes')
     p.add_argument('--topic', nargs='+', required=True)
-    p.add_argument('--seconds', type=float, default=2.0)
+    p.add_argument('--seconds', type=float, default=25.0)
     p = sub.add_parser('qos')
     p.add_argument('--topic', nargs='+', required=True)
-    p.add_argument('--seconds', type=float, default=3.0)
+    p.add_argument('--seconds', type=float, default=25.0)
     args = parser.parse_args()
     rclpy.init()
     try:
