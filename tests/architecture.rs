@@ -64,7 +64,9 @@ fn render(crates: &BTreeMap<String, Crate>) -> String {
          Arrows point from a crate to the workspace crates it depends on (normal dependencies); \
          dashed arrows are optional ones, behind a feature (`ros`: a node's DDS runner and \
          binary). Without `ros`, no crate but `ros_common` and `hockey` links DDS; \
-         `robot_model` and `ros_config` are the shared ground without physics or DDS.\n\n\
+         `robot_model` and `ros_config` are the shared ground without physics or DDS. The \
+         nodes are the crates at the top of `nodes/`; the libraries they share are in \
+         `nodes/libs/`.\n\n\
          ```mermaid\ngraph TD\n",
     );
     for (name, krate) in crates {

@@ -3,6 +3,6 @@
 //! simulator crate's `assets::SIMULATOR_PARAMS`.)
 
 /// The arm, stick and scene (`urdf/lwr4plus_hockey.urdf`).
-pub const URDF: &str = include_str!("../../../urdf/lwr4plus_hockey.urdf");
+pub const URDF: &str = include_str!("../../../../urdf/lwr4plus_hockey.urdf");
 /// The kinesthetic demonstration of a hitting motion (`params/demonstration.csv`).
-pub const DEMONSTRATION: &str = include_str!("../../../params/demonstration.csv");
+pub const DEMONSTRATION: &str = include_str!("../../../../params/demonstration.csv");

@@ -194,7 +194,7 @@ fn python() -> anyhow::Result<PathBuf> {
     if let Some(python) = std::env::var_os("HOCKEY_PYTHON") {
         return Ok(python.into());
     }
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
     let python = workspace.join("target/pyenv/bin/python");
     ensure!(
         python.is_file(),

@@ -326,7 +326,7 @@ mod tests {
 
     fn robot() -> RobotModel {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../urdf/lwr4plus_hockey.urdf");
+            .join("../../../urdf/lwr4plus_hockey.urdf");
         RobotModel::from_urdf_file(&path, DEFAULT_STICK_LINK).expect("the URDF loads")
     }
 

@@ -457,7 +457,7 @@ mod tests {
     use std::f64::consts::FRAC_PI_2;
 
     fn urdf_text() -> String {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../urdf/lwr4plus_hockey.urdf");
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../urdf/lwr4plus_hockey.urdf");
         std::fs::read_to_string(path).expect("the URDF is readable")
     }
 

@@ -22,7 +22,7 @@ pub fn assert_loopback_only_network() {
         interfaces,
         ["lo"],
         "DDS tests must run in a loopback-only network namespace (scripts/test.sh or \
-         nodes/ros_common/tests/run_in_netns.sh)"
+         nodes/libs/ros_common/tests/run_in_netns.sh)"
     );
 }
 

@@ -4,7 +4,7 @@
 # Needs root (for `unshare -n`). Builds first, outside the namespace, where cargo can still fetch
 # crates; inside it runs offline. Extra arguments go to the test harness (e.g. a test name).
 set -eu
-cd "$(dirname "$0")/../../.."
+cd "$(dirname "$0")/../../../.."
 cargo test -p ros_common --no-run
 exec unshare -n sh -c '
   ip link set lo up
