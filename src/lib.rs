@@ -6,7 +6,6 @@ pub mod evaluate;
 pub mod exploration;
 pub mod hockey;
 pub mod node_set;
-pub mod operator;
 pub mod recording;
 pub mod report;
 pub mod training;

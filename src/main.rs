@@ -59,15 +59,10 @@ fn main() -> anyhow::Result<()> {
         Command::Exploration(args) => exploration::run(&args),
         Command::ViaPoint(args) => via_point::run(&args),
         Command::Node(args) => exit_with(run_node(args)),
-        Command::Operator(args) => {
-            let argv = std::iter::once("operator".to_owned()).chain(args.args);
-            exit_with(ros_common::node_main_with_args(
-                "operator",
-                &["hockey"],
-                argv,
-                hockey::operator::run,
-            ))
-        }
+        Command::Operator(args) => exit_with(run_node(NodeArgs {
+            name: NodeName::Operator,
+            args: args.args,
+        })),
     }
 }
 
@@ -121,6 +116,7 @@ fn run_node(args: NodeArgs) -> std::process::ExitCode {
         NodeName::EpisodeManager => node!(episode_manager),
         NodeName::StatePublisher => node!(state_publisher),
         NodeName::GameMarkers => node!(game_markers),
+        NodeName::Operator => node!(operator),
     }
 }
 

@@ -46,6 +46,9 @@ pub enum NodeName {
     StatePublisher,
     /// The game for RViz: zones, pucks, path and score as markers (`game_markers`).
     GameMarkers,
+    /// On a real robot, the reset service a person answers (`operator`; not in [`NODES`]:
+    /// the simulator serves the resets of a simulated run).
+    Operator,
 }
 
 impl NodeName {
@@ -59,6 +62,7 @@ impl NodeName {
             NodeName::EpisodeManager => "episode_manager",
             NodeName::StatePublisher => "state_publisher",
             NodeName::GameMarkers => "game_markers",
+            NodeName::Operator => "operator",
         }
     }
 }

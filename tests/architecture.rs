@@ -102,8 +102,8 @@ fn render(crates: &BTreeMap<String, Crate>) -> String {
 /// The fixed section on how every node crate is built (`tests/node_template.rs` holds them to
 /// it).
 const NODE_TEMPLATE: &str = "\n## The node template\n\n\
-    The seven node crates (`dmp_executor`, `episode_manager`, `game_markers`, `learner`, \
-    `puck_tracker`, `simulator`, `state_publisher`) are built alike, and \
+    The eight node crates (`dmp_executor`, `episode_manager`, `game_markers`, `learner`, \
+    `operator`, `puck_tracker`, `simulator`, `state_publisher`) are built alike, and \
     `tests/node_template.rs` names each item below with its type:\n\n\
     - `node`, without DDS: `NODE_NAME`, the node's name as written in code and its binary's; \
     `DEFAULT_PARAMS`, its `params/<node>.yaml` compiled in (named `embedded \

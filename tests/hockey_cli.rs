@@ -310,6 +310,13 @@ fn every_params_file_parses() {
                         game_markers::node::DEFAULT_PARAMS,
                     );
                 }
+                "/operator" => {
+                    node_config::<operator::node::Config>(
+                        &file,
+                        "/operator",
+                        operator::node::DEFAULT_PARAMS,
+                    );
+                }
                 other => panic!("params/{name}: section {other} belongs to no node"),
             }
         }

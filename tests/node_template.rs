@@ -98,4 +98,5 @@ node_template!(
     puck_tracker,
     state_publisher,
     game_markers,
+    operator,
 );

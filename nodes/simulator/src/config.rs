@@ -12,6 +12,8 @@
 
 use std::path::Path;
 
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
 use ros_config::{NodeParams, ParamFile};
 use serde::{Deserialize, Serialize};
 
@@ -117,6 +119,22 @@ pub struct SceneConfig {
     /// Joint positions of the arm between strikes, rad (A1..A7); every strike's trajectory
     /// starts here, and the arm is back here after every strike.
     pub arm_rest_positions_rad: JointVector,
+}
+
+impl SceneConfig {
+    /// The target puck's start drawn from a seed (what a `ResetPuck` request with `sample`
+    /// carries): the mean plus N(0, std dev) per axis from `ChaCha8Rng::seed_from_u64(seed)`,
+    /// so the same seed gives the same start in process, in the simulator node and at the
+    /// operator's prompt on a real robot.
+    pub fn target_start_from_seed(&self, seed: u64) -> [f64; 2] {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let [x, y] = self.target_start_mean_xy_m;
+        match Normal::new(0.0, self.target_start_std_dev_m) {
+            Ok(noise) => [x + noise.sample(&mut rng), y + noise.sample(&mut rng)],
+            // A negative or NaN spread is refused by validation; none is drawn here.
+            Err(_) => [x, y],
+        }
+    }
 }
 
 /// When a strike ends and how its puck paths are sampled.

@@ -11,8 +11,7 @@
 //! (trajectory, target puck position), bit for bit, whatever was simulated before.
 
 use nalgebra::Isometry3;
-use rand::{Rng, SeedableRng};
-use rand_distr::{Distribution, Normal};
+use rand::Rng;
 use rapier3d::prelude::{
     BroadPhaseBvh, CCDSolver, CoefficientCombineRule, ColliderBuilder, ColliderSet,
     ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet, NarrowPhase,
@@ -280,12 +279,7 @@ impl HockeyWorld {
     /// The target puck's start drawn from a seed (what a `ResetPuck` request with `sample`
     /// carries): the same seed gives the same start, in process and over DDS.
     pub fn target_start_from_seed(&self, seed: u64) -> [f64; 2] {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let scene = &self.config.scene;
-        let noise = Normal::new(0.0, scene.target_start_std_dev_m)
-            .unwrap_or_else(|_| unreachable!("the config validation keeps std dev >= 0"));
-        let [x, y] = scene.target_start_mean_xy_m;
-        [x + noise.sample(&mut rng), y + noise.sample(&mut rng)]
+        self.config.scene.target_start_from_seed(seed)
     }
 
     /// Starts an episode: puts the target puck at `target_xy_m` (at rest). The control puck is
