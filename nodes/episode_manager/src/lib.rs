@@ -4,15 +4,18 @@
 //! [`episode_loop`]'s.
 
 pub mod journal;
+pub mod link;
 pub mod node;
+pub mod referee;
+pub mod remote;
 #[cfg(feature = "ros")]
 pub mod ros;
 
 use episode_loop::TaskError;
 
 /// A remote failure loses only its episode, as the world's own would.
-impl From<node::RemoteError> for TaskError {
-    fn from(error: node::RemoteError) -> Self {
+impl From<link::RemoteError> for TaskError {
+    fn from(error: link::RemoteError) -> Self {
         TaskError::remote(error)
     }
 }

@@ -34,10 +34,9 @@ use tokio::runtime::Handle;
 use tokio::sync::mpsc;
 
 use crate::journal::{append_result, journalled_results, load_progress, save_progress};
-use crate::node::{
-    Config, DEFAULT_PARAMS, Inbound, Link, LinkError, NODE_NAME, Outbound, TargetStartMode,
-    remote_pair,
-};
+use crate::link::{Inbound, Link, LinkError, Outbound};
+use crate::node::{Config, DEFAULT_PARAMS, NODE_NAME, TargetStartMode};
+use crate::remote::remote_pair;
 
 /// Topics and services as written in code (remappable).
 pub const TARGET_TOPIC: &str = "/puck_tracker/target_puck";
