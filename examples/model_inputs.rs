@@ -30,7 +30,7 @@ use nalgebra::{DMatrix, DVector, Point3, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
-use robot_model::{JointTrajectory, RobotModel};
+use robot_model::{ArmTrajectory, RobotModel};
 use shared::{POSITION_STD, VELOCITY_STD, launch, norm};
 
 #[path = "shared/mod.rs"]
@@ -184,7 +184,7 @@ fn linear_launch_gradient(strikes: &[&Strike]) -> Result<DVector<f64>> {
 /// at its closest (horizontal) approach, the puck's offset along the blade's width (m), the
 /// direction its faces look (rad), its horizontal velocity (m/s) and its height (m). What a
 /// task-space strike would set directly.
-fn blade_at_puck(robot: &RobotModel, trajectory: &JointTrajectory, home: [f64; 2]) -> [f64; 5] {
+fn blade_at_puck(robot: &RobotModel, trajectory: &ArmTrajectory, home: [f64; 2]) -> [f64; 5] {
     let centre_at = |t: f64| robot.stick_pose(&trajectory.position_at(t)) * BLADE_CENTRE;
     let steps = (trajectory.duration() / BLADE_STEP_S).ceil() as usize;
     // One forward kinematics per time step: the distance is computed once, then compared.

@@ -117,7 +117,7 @@ pub fn evaluate_line(task: &mut HockeyTask, line: &str) -> Result<Value, Request
             strike: k + 1,
             error,
         })?;
-        strike_rewards.push(strike_reward(outcome.min_gap_m));
+        strike_rewards.push(strike_reward(outcome.min_distance_m));
     }
     let target_final = task.strikes().last().map_or(start, |s| s.target_final_xy_m);
     let zone = task.zone_reward(target_final);

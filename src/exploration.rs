@@ -13,7 +13,7 @@
 use anyhow::{Context, Result, bail, ensure};
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3};
 use robot_model::kinematics::Shape;
-use robot_model::{JointTrajectory, RobotModel};
+use robot_model::{ArmTrajectory, RobotModel};
 use serde::{Deserialize, Serialize};
 
 use crate::hockey::{HockeyTask, OMEGA_LEN};
@@ -155,7 +155,7 @@ pub fn blade_centre(robot: &RobotModel) -> Result<Point3<f64>> {
 /// The blade's state at time `t` of `trajectory`, its orientation relative to `reference`.
 pub fn blade_state(
     robot: &RobotModel,
-    trajectory: &JointTrajectory,
+    trajectory: &ArmTrajectory,
     centre: Point3<f64>,
     reference: &Isometry3<f64>,
     t: f64,
@@ -180,7 +180,7 @@ pub fn blade_state(
 /// When the blade's centre passes closest (horizontally) to `home` along `trajectory`, s.
 fn passing_time(
     robot: &RobotModel,
-    trajectory: &JointTrajectory,
+    trajectory: &ArmTrajectory,
     centre: Point3<f64>,
     home: [f64; 2],
 ) -> f64 {

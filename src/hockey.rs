@@ -14,14 +14,14 @@ use dmp_executor::msg::{as_sent, write_joint_trajectory};
 use dmp_executor::{LimitMode, PlannerSettings, StrikePlanner, demonstration_samples};
 use episode_loop::{Task, TaskError, Transition};
 use hockey_msgs::builtin_interfaces::Time;
-use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
+use hockey_msgs::trajectory_msgs::JointTrajectory;
 use learner::{InitialPolicy, ModelConfig, ProblemShape};
 use puck_tracker::{DepthImage, Intrinsics, PuckTracker, TrackerConfig, TrackerError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::kinematics::DEFAULT_STICK_LINK;
 use robot_model::reward::strike_reward;
-use robot_model::{Demonstration, JOINT_COUNT, JointTrajectory, RobotModel};
+use robot_model::{ArmTrajectory, Demonstration, JOINT_COUNT, RobotModel};
 use simulator::camera::{CameraScene, DepthCamera};
 use simulator::{HockeyWorld, SimulatorConfig};
 
@@ -90,7 +90,7 @@ pub struct StrikeOutcome {
     /// Both pucks' paths.
     pub paths: StrikePaths,
     /// Smallest surface gap between the pucks, m.
-    pub min_gap_m: f64,
+    pub min_distance_m: f64,
     /// Target puck at the end, m.
     pub target_final_xy_m: [f64; 2],
     /// How much the executor slowed the motion to respect the limits (1 = not at all).
@@ -105,7 +105,7 @@ pub struct HockeyTask {
     /// The robot's joint names, as every trajectory message carries them.
     joint_names: Vec<String>,
     /// The latest strike's trajectory message, kept so that the next one reuses its buffers.
-    message: JointTrajectoryMsg,
+    message: JointTrajectory,
     demonstration_omega: [f64; OMEGA_LEN],
     /// The strikes of the episode in progress.
     strikes: Vec<StrikeOutcome>,
@@ -144,7 +144,7 @@ impl HockeyTask {
         let world = HockeyWorld::new(config, robot).context("building the world")?;
         Ok(Self {
             joint_names: world.robot().joint_names().map(str::to_owned).collect(),
-            message: JointTrajectoryMsg::default(),
+            message: JointTrajectory::default(),
             world,
             planner,
             demonstration_omega: demonstration.omega(),
@@ -320,8 +320,8 @@ impl HockeyTask {
     /// The joint trajectory of omega exactly as the dmp_executor node sends it (same planner,
     /// limits clamped): the DMP from the rest pose to (goal, goal velocity), a stop segment, the
     /// joint limits (goal clamped, the motion slowed down where needed), and the times rounded
-    /// to nanoseconds as a `JointTrajectory` message carries them. Also returns the time scale.
-    pub fn strike_trajectory(&mut self, omega: &[f64]) -> Result<(JointTrajectory, f64)> {
+    /// to nanoseconds as a `ArmTrajectory` message carries them. Also returns the time scale.
+    pub fn strike_trajectory(&mut self, omega: &[f64]) -> Result<(ArmTrajectory, f64)> {
         let rest = self.world.rest_positions();
         let (limited, report) = self.planner.plan(&rest, omega, LimitMode::Clamp)?;
         let limited = as_sent(limited, self.planner.limits())?;
@@ -356,7 +356,7 @@ impl HockeyTask {
         };
         self.strikes.push(StrikeOutcome {
             paths,
-            min_gap_m: result.min_gap_m,
+            min_distance_m: result.min_distance_m,
             target_final_xy_m: result.target_final_xy_m,
             time_scale,
         });
@@ -409,7 +409,10 @@ impl Task for HockeyTask {
         let outcome = self
             .strike(omega)
             .map_err(|e| TaskError::world(format!("{e:#}")))?;
-        let (reward, target) = (strike_reward(outcome.min_gap_m), outcome.target_final_xy_m);
+        let (reward, target) = (
+            strike_reward(outcome.min_distance_m),
+            outcome.target_final_xy_m,
+        );
         if !self.world.target_in_play() {
             // Out of play: the zone reward is 0 whatever is seen; the learner gets the truth.
             return Ok(Transition {

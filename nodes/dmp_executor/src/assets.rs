@@ -3,9 +3,9 @@
 //! CSV reader; the planner itself takes plain numbers.
 
 use robot_model::kinematics::DEFAULT_STICK_LINK;
-use robot_model::{Demonstration as DemonstrationCsv, ModelError, RobotModel};
+use robot_model::{Demonstration, ModelError, RobotModel};
 
-use crate::{Demonstration, DmpError, PlannerSettings, StrikePlanner};
+use crate::{DemonstrationSamples, DmpError, PlannerSettings, StrikePlanner};
 
 /// Why the planner could not be built from its files.
 #[derive(Debug, thiserror::Error)]
@@ -22,10 +22,10 @@ pub enum AssetError {
     Planner(#[from] DmpError),
 }
 
-/// The demonstration's samples in the layout [`Demonstration`] wants (positions only).
-pub fn demonstration_samples(demonstration: &DemonstrationCsv) -> Demonstration {
+/// The demonstration's samples in the layout [`DemonstrationSamples`] wants (positions only).
+pub fn demonstration_samples(demonstration: &Demonstration) -> DemonstrationSamples {
     let recorded = demonstration.trajectory();
-    Demonstration::new(
+    DemonstrationSamples::new(
         recorded.times().to_vec(),
         recorded.positions().iter().flatten().copied().collect(),
     )
@@ -42,7 +42,7 @@ impl StrikePlanner {
         let robot =
             RobotModel::from_urdf_str(urdf, DEFAULT_STICK_LINK).map_err(AssetError::Urdf)?;
         let demonstration =
-            DemonstrationCsv::from_csv_str(demonstration_csv).map_err(AssetError::Demonstration)?;
+            Demonstration::from_csv_str(demonstration_csv).map_err(AssetError::Demonstration)?;
         let planner = Self::new(
             settings,
             robot.joint_limits(),

@@ -11,7 +11,7 @@ use crate::{Dmp, DmpConfig, DmpError, check};
 /// is joint `j` at `times[i]`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Demonstration {
+pub struct DemonstrationSamples {
     /// Sample times in seconds: at least 3, finite, strictly increasing (not necessarily evenly
     /// spaced, not necessarily starting at 0).
     pub times: Vec<f64>,
@@ -27,7 +27,7 @@ pub struct Demonstration {
     pub accelerations: Option<Vec<f64>>,
 }
 
-impl Demonstration {
+impl DemonstrationSamples {
     /// A demonstration of positions only; velocities and accelerations come from finite
     /// differences.
     pub fn new(times: Vec<f64>, positions: Vec<f64>) -> Self {
@@ -75,7 +75,7 @@ impl Dmp {
     /// `(Phi^T Phi + lambda I) v = Phi^T f_target` per joint, with the features
     /// `Phi[i][j] = x_i psi_j(x_i) / sum_k psi_k(x_i)` at the samples' phases and
     /// `lambda = regularisation * trace(Phi^T Phi) / n_basis`.
-    pub fn imitate(config: DmpConfig, demo: &Demonstration) -> Result<Imitation, DmpError> {
+    pub fn imitate(config: DmpConfig, demo: &DemonstrationSamples) -> Result<Imitation, DmpError> {
         config.validate()?;
         let n = config.n_joints;
         let times = &demo.times;

@@ -2,12 +2,12 @@
 //! (2010) as used by Daniel et al. (ICRA 2013) for robot hockey. Plain library: no DDS, no ROS.
 //!
 //! ```
-//! use dmp_executor::{Demonstration, Dmp, DmpConfig};
+//! use dmp_executor::{DemonstrationSamples, Dmp, DmpConfig};
 //!
 //! // A one-joint demonstration: 1.5 s at 100 Hz, ending with a non-zero velocity.
 //! let times: Vec<f64> = (0..=150).map(|i| i as f64 / 100.0).collect();
 //! let positions = times.iter().map(|t| (1.2 * t).sin()).collect();
-//! let imitation = Dmp::imitate(DmpConfig::new(1, 1.0, 1000.0), &Demonstration::new(times, positions))?;
+//! let imitation = Dmp::imitate(DmpConfig::new(1, 1.0, 1000.0), &DemonstrationSamples::new(times, positions))?;
 //!
 //! // Strike to a new goal, arriving at 0.9 rad moving at 1.5 rad/s after T = 1 s ...
 //! let mut strike = imitation.dmp.rollout(&[0.0], &[0.0], &[0.9], &[1.5])?;
@@ -119,7 +119,7 @@ pub use assets::{AssetError, demonstration_samples};
 pub use config::{DmpConfig, MAX_BASIS, MAX_JOINTS, MAX_SAMPLES};
 pub use dmp::Dmp;
 pub use error::DmpError;
-pub use imitation::{BoundaryConditions, Demonstration, Imitation};
+pub use imitation::{BoundaryConditions, DemonstrationSamples, Imitation};
 pub use limits::{LimitHit, LimitMode, LimitReport, MotionLimits};
 pub use planner::{PlannerSettings, StrikePlanner};
 pub use safety::{LatchError, SafetyLatch};

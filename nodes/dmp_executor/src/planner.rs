@@ -7,8 +7,8 @@ use serde::{Deserialize, Serialize};
 use robot_model::kinematics::JointLimits;
 
 use crate::{
-    Demonstration, Dmp, DmpConfig, DmpError, LimitMode, LimitReport, MotionLimits, Trajectory,
-    check,
+    DemonstrationSamples, Dmp, DmpConfig, DmpError, LimitMode, LimitReport, MotionLimits,
+    Trajectory, check,
 };
 
 /// Deceleration of the follow-through that brings a strike to rest (rad/s^2 per joint).
@@ -61,7 +61,7 @@ impl StrikePlanner {
     pub fn new(
         settings: &PlannerSettings,
         urdf_limits: &[JointLimits],
-        demonstration: &Demonstration,
+        demonstration: &DemonstrationSamples,
     ) -> Result<Self, DmpError> {
         check::within(
             "velocity_margin",
@@ -151,7 +151,7 @@ mod tests {
         StrikePlanner::new(
             &PlannerSettings::default(),
             &[limit.clone(), limit],
-            &Demonstration::new(times, positions),
+            &DemonstrationSamples::new(times, positions),
         )
         .unwrap()
     }
@@ -188,7 +188,7 @@ mod tests {
             upper: 1.0,
             velocity: 1.0,
         };
-        let demo = Demonstration::new(vec![0.0, 1.0, 2.0], vec![0.0; 3]);
+        let demo = DemonstrationSamples::new(vec![0.0, 1.0, 2.0], vec![0.0; 3]);
         let e = StrikePlanner::new(&settings, &[limit], &demo).unwrap_err();
         assert!(e.to_string().contains("velocity_margin"), "{e}");
     }

@@ -2,7 +2,7 @@
 //! stop segment. Every tolerance is stated where it is asserted.
 
 use dmp_executor::{
-    BoundaryConditions, Demonstration, Dmp, DmpConfig, DmpError, Imitation, Trajectory,
+    BoundaryConditions, DemonstrationSamples, Dmp, DmpConfig, DmpError, Imitation, Trajectory,
     TrajectoryPoint,
 };
 
@@ -39,7 +39,7 @@ fn sines(j: usize, t: f64, span: f64) -> f64 {
 }
 
 /// The sum-of-sines demonstration sampled at `rate` Hz over `span` seconds, positions only.
-fn sine_demo(span: f64, rate: f64) -> Demonstration {
+fn sine_demo(span: f64, rate: f64) -> DemonstrationSamples {
     let samples = (span * rate).round() as usize + 1;
     let times: Vec<f64> = (0..samples)
         .map(|i| span * i as f64 / (samples - 1) as f64)
@@ -48,7 +48,7 @@ fn sine_demo(span: f64, rate: f64) -> Demonstration {
         .iter()
         .flat_map(|&t| (0..JOINTS).map(move |j| sines(j, t, span)))
         .collect();
-    Demonstration::new(times, positions)
+    DemonstrationSamples::new(times, positions)
 }
 
 fn arm() -> DmpConfig {
@@ -391,7 +391,7 @@ fn bad_inputs_are_errors_not_panics() {
     let demo = |times: Vec<f64>| {
         Dmp::imitate(
             config.clone(),
-            &Demonstration::new(times.clone(), vec![0.0; times.len()]),
+            &DemonstrationSamples::new(times.clone(), vec![0.0; times.len()]),
         )
     };
     assert!(matches!(
@@ -416,7 +416,7 @@ fn bad_inputs_are_errors_not_panics() {
     ));
     let short_positions = Dmp::imitate(
         config.clone(),
-        &Demonstration::new(vec![0.0, 0.5, 1.0], vec![0.0; 2]),
+        &DemonstrationSamples::new(vec![0.0, 0.5, 1.0], vec![0.0; 2]),
     );
     assert!(matches!(
         short_positions.unwrap_err(),
@@ -425,9 +425,9 @@ fn bad_inputs_are_errors_not_panics() {
             ..
         }
     ));
-    let bad_velocities = Demonstration {
+    let bad_velocities = DemonstrationSamples {
         velocities: Some(vec![0.0, f64::NAN, 0.0]),
-        ..Demonstration::new(vec![0.0, 0.5, 1.0], vec![0.0; 3])
+        ..DemonstrationSamples::new(vec![0.0, 0.5, 1.0], vec![0.0; 3])
     };
     assert!(matches!(
         Dmp::imitate(config, &bad_velocities).unwrap_err(),

@@ -4,7 +4,7 @@
 
 use dmp_executor::msg::as_sent;
 use dmp_executor::{
-    Demonstration, Dmp, DmpConfig, LimitMode, MotionLimits, PlannerSettings, StrikePlanner,
+    DemonstrationSamples, Dmp, DmpConfig, LimitMode, MotionLimits, PlannerSettings, StrikePlanner,
     Trajectory,
 };
 use proptest::prelude::*;
@@ -34,7 +34,7 @@ impl OldTask {
             acceleration: vec![60.0; JOINT_COUNT],
         };
         let demo = demonstration.trajectory();
-        let samples = Demonstration::new(
+        let samples = DemonstrationSamples::new(
             demo.times().to_vec(),
             demo.positions().iter().flatten().copied().collect(),
         );

@@ -63,7 +63,7 @@ impl Default for RefereeConfig {
 #[derive(Debug, Clone)]
 pub(crate) struct TrackedStrike {
     since: Time,
-    min_gap_m: f64,
+    min_distance_m: f64,
     /// The newest observation of each puck.
     target: Option<PointStamped>,
     control: Option<PointStamped>,
@@ -76,7 +76,7 @@ impl TrackedStrike {
     pub(crate) fn new(since: Time) -> Self {
         Self {
             since,
-            min_gap_m: f64::INFINITY,
+            min_distance_m: f64::INFINITY,
             target: None,
             control: None,
             target_still_since: None,
@@ -107,8 +107,8 @@ impl TrackedStrike {
         }
         if let (Some(t), Some(c)) = (&self.target, &self.control) {
             let distance = (t.point.x - c.point.x).hypot(t.point.y - c.point.y);
-            self.min_gap_m = self
-                .min_gap_m
+            self.min_distance_m = self
+                .min_distance_m
                 .min((distance - 2.0 * config.puck_radius_m).max(0.0));
         }
     }
@@ -137,8 +137,8 @@ impl TrackedStrike {
                 stamp: newest,
                 frame_id: target.header.frame_id.clone(),
             },
-            min_distance: if self.min_gap_m.is_finite() {
-                self.min_gap_m
+            min_distance: if self.min_distance_m.is_finite() {
+                self.min_distance_m
             } else {
                 0.0
             },
@@ -186,9 +186,9 @@ mod tests {
             strike.observe(&config, false, at(ms, x, 0.0));
         }
         assert!(
-            (strike.min_gap_m - 0.1).abs() < 1e-9,
+            (strike.min_distance_m - 0.1).abs() < 1e-9,
             "{}",
-            strike.min_gap_m
+            strike.min_distance_m
         );
         // Not over before the primitive's duration, nor before both rested long enough.
         assert!(strike.settled(&config, 5.0).is_none());

@@ -22,10 +22,10 @@ pub struct Intrinsics {
 }
 
 impl Intrinsics {
-    /// The Kinect v1 depth camera of `robot_model::camera::CameraInfo::kinect_v1`: 640x480,
+    /// The Kinect v1 depth camera of `robot_model::camera::CameraIntrinsics::kinect_v1`: 640x480,
     /// fx = fy = 580 px, cx = 319.5, cy = 239.5 px.
     pub fn kinect_v1() -> Self {
-        let info = robot_model::CameraInfo::kinect_v1();
+        let info = robot_model::CameraIntrinsics::kinect_v1();
         Self {
             width: info.width as usize,
             height: info.height as usize,

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
 use robot_model::kinematics::{DEFAULT_STICK_LINK, Shape};
-use robot_model::{Demonstration, JOINT_COUNT, JointTrajectory, JointVector, RobotModel};
+use robot_model::{ArmTrajectory, Demonstration, JOINT_COUNT, JointVector, RobotModel};
 use simulator::{HockeyWorld, SimulatorConfig};
 
 /// Sample rate of generated trajectories (and of the demonstration recording), Hz.
@@ -242,10 +242,10 @@ impl<'a> SwingDesign<'a> {
     }
 }
 
-fn trajectory(samples: &[(f64, JointVector)]) -> Result<JointTrajectory, robot_model::ModelError> {
+fn trajectory(samples: &[(f64, JointVector)]) -> Result<ArmTrajectory, robot_model::ModelError> {
     let times = samples.iter().map(|(time, _)| *time).collect();
     let positions: Vec<Vec<f64>> = samples.iter().map(|(_, q)| q.to_vec()).collect();
-    JointTrajectory::new(times, &positions, None)
+    ArmTrajectory::new(times, &positions, None)
 }
 
 fn measure(
@@ -285,7 +285,7 @@ fn measure(
                 println!(
                     "raise {raise} tilt {tilt_deg:3} deg rise {rise:.2}: blade {blade_speed:.2} m/s \
                  (stick peak {:.2}), target travel {travel:.3} m, gap {:.3} m, floor stop {:?}",
-                    result.peak_stick_speed_m_per_s, result.min_gap_m, result.floor_stop_s
+                    result.peak_stick_speed_m_per_s, result.min_distance_m, result.floor_stop_s
                 );
                 strikes.push((travel, tilt_deg, rise, strike));
             }

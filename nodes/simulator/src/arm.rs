@@ -2,7 +2,7 @@
 
 use robot_model::TrajectoryArm;
 use robot_model::kinematics::JointVector;
-use robot_model::trajectory::JointTrajectory;
+use robot_model::trajectory::ArmTrajectory;
 
 use crate::error::SimError;
 use crate::world::HockeyWorld;
@@ -16,7 +16,7 @@ impl TrajectoryArm for HockeyWorld {
     }
 
     /// Runs a whole strike; its result is then [`HockeyWorld::last_strike`].
-    fn execute(&mut self, trajectory: &JointTrajectory) -> Result<(), SimError> {
+    fn execute(&mut self, trajectory: &ArmTrajectory) -> Result<(), SimError> {
         self.strike(trajectory).map(|_| ())
     }
 }

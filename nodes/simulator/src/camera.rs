@@ -23,7 +23,7 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
-use robot_model::camera::{CameraInfo, KINECT_FOCAL_PX};
+use robot_model::camera::{CameraIntrinsics, KINECT_FOCAL_PX};
 
 use crate::config::PuckConfig;
 
@@ -186,7 +186,7 @@ pub struct DepthCamera {
     /// Pose of the optical frame (z forward, x right, y down) in the base frame.
     pub pose: Isometry3<f64>,
     /// Intrinsics and image size.
-    pub info: CameraInfo,
+    pub info: CameraIntrinsics,
     /// Depth error model.
     pub noise: NoiseModel,
 }
@@ -196,7 +196,7 @@ impl DepthCamera {
     pub fn kinect_v1(pose: Isometry3<f64>) -> Self {
         Self {
             pose,
-            info: CameraInfo::kinect_v1(),
+            info: CameraIntrinsics::kinect_v1(),
             noise: NoiseModel::kinect_v1(),
         }
     }

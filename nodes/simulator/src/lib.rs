@@ -4,7 +4,7 @@
 //! simulated with rapier3d.
 //!
 //! - [`HockeyWorld`]: the physics. [`HockeyWorld::strike`] executes one
-//!   `robot_model::JointTrajectory` and returns a [`StrikeResult`] (puck paths, minimum puck gap,
+//!   `robot_model::ArmTrajectory` and returns a [`SimulatedStrike`] (puck paths, minimum puck gap,
 //!   final positions, how it ended). It is the simulated `robot_model::TrajectoryArm`.
 //! - [`camera`]: a simulated Kinect v1 ([`DepthCamera`]) rendering the pucks with the camera
 //!   model of `robot_model::camera`.
@@ -57,4 +57,4 @@ pub mod world;
 pub use camera::{CameraScene, DepthCamera, NoiseModel, Roi, SceneBox};
 pub use config::SimulatorConfig;
 pub use error::SimError;
-pub use world::{HockeyWorld, PuckEnd, PuckSample, StrikeEnd, StrikeResult};
+pub use world::{HockeyWorld, PuckEnd, PuckSample, SimulatedStrike, StrikeEnd};

@@ -10,18 +10,18 @@
 use hockey_msgs::Validate;
 use hockey_msgs::builtin_interfaces::{Duration, Time};
 use hockey_msgs::geometry_msgs::{Point, PointStamped};
-use hockey_msgs::msg::StrikeResult as StrikeResultMsg;
-use hockey_msgs::sensor_msgs::{CameraInfo as CameraInfoMsg, Image, JointState};
+use hockey_msgs::msg::StrikeResult;
+use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState};
 use hockey_msgs::std_msgs::Header;
-use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
-use robot_model::CameraInfo;
+use hockey_msgs::trajectory_msgs::JointTrajectory;
+use robot_model::CameraIntrinsics;
 use robot_model::kinematics::{JointVector, RobotModel};
 use robot_model::reward::strike_reward;
-use robot_model::trajectory::JointTrajectory;
+use robot_model::trajectory::ArmTrajectory;
 
 use crate::config::PuckConfig;
 use crate::error::SimError;
-use crate::world::StrikeResult;
+use crate::world::SimulatedStrike;
 
 /// Frame of every position the simulator publishes: z up, the robot base at the origin.
 pub const WORLD_FRAME_ID: &str = "world";
@@ -60,9 +60,9 @@ fn header(stamp: Time) -> Header {
 /// stamp is ignored: a trajectory starts when it is executed. An empty trajectory (ros2_control's
 /// "stop") is an error here, since the simulator runs each trajectory as one strike.
 pub fn trajectory_from_msg(
-    msg: &JointTrajectoryMsg,
+    msg: &JointTrajectory,
     robot: &RobotModel,
-) -> Result<JointTrajectory, SimError> {
+) -> Result<ArmTrajectory, SimError> {
     msg.validate()?;
     let unknown: Vec<String> = msg
         .joint_names
@@ -118,15 +118,15 @@ pub fn trajectory_from_msg(
         .map(|p| time_from_start_s(p.time_from_start))
         .collect();
     let positions: Vec<JointVector> = msg.points.iter().map(|p| reorder(&p.positions)).collect();
-    JointTrajectory::from_joint_vectors(times, &positions, velocities.as_deref())
+    ArmTrajectory::from_joint_vectors(times, &positions, velocities.as_deref())
         .map_err(SimError::from)
 }
 
 /// A trajectory as the arm topic carries it, joints in URDF order, each time rounded to the
 /// nearest nanosecond as a DMP executor sends it: robot_model's one conversion
-/// ([`JointTrajectory::to_msg`]). Every time of a [`JointTrajectory`] fits the message: its
+/// ([`ArmTrajectory::to_msg`]). Every time of a [`ArmTrajectory`] fits the message: its
 /// constructor applies the one rule for times ([`robot_model::trajectory::time_from_start`]).
-pub fn trajectory_to_msg(trajectory: &JointTrajectory, robot: &RobotModel) -> JointTrajectoryMsg {
+pub fn trajectory_to_msg(trajectory: &ArmTrajectory, robot: &RobotModel) -> JointTrajectory {
     trajectory.to_msg(robot.joint_names().map(str::to_owned).collect())
 }
 
@@ -179,18 +179,18 @@ pub struct StrikeLabel {
 /// The message of a strike that ran: `min_distance` is the smallest surface gap, `reward`
 /// [`strike_reward`] of it; `target_in_play` is the world's after the strike.
 pub fn strike_result_msg(
-    result: &StrikeResult,
+    result: &SimulatedStrike,
     label: StrikeLabel,
     stamp: Time,
     target_in_play: bool,
     puck: &PuckConfig,
-) -> StrikeResultMsg {
-    StrikeResultMsg {
+) -> StrikeResult {
+    StrikeResult {
         header: header(stamp),
         episode: label.episode,
         step: label.step,
-        min_distance: result.min_gap_m,
-        reward: strike_reward(result.min_gap_m),
+        min_distance: result.min_distance_m,
+        reward: strike_reward(result.min_distance_m),
         target_final: puck_point(result.target_final_xy_m, puck),
         control_final: puck_point(result.control_final_xy_m, puck),
         target_in_play,
@@ -218,8 +218,8 @@ pub fn failed_strike_msg(
     stamp: Time,
     pucks: PucksAtRest,
     puck: &PuckConfig,
-) -> StrikeResultMsg {
-    StrikeResultMsg {
+) -> StrikeResult {
+    StrikeResult {
         header: header(stamp),
         episode: label.episode,
         step: label.step,
@@ -234,8 +234,8 @@ pub fn failed_strike_msg(
 }
 
 /// The depth camera's calibration as `sensor_msgs/CameraInfo` (plumb-bob, no distortion).
-pub fn camera_info_msg(info: &CameraInfo, stamp: Time) -> CameraInfoMsg {
-    CameraInfoMsg {
+pub fn camera_info_msg(info: &CameraIntrinsics, stamp: Time) -> CameraInfo {
+    CameraInfo {
         header: Header {
             stamp,
             frame_id: info.frame_id.clone(),
@@ -247,13 +247,13 @@ pub fn camera_info_msg(info: &CameraInfo, stamp: Time) -> CameraInfoMsg {
         k: info.k,
         r: info.r,
         p: info.p,
-        ..CameraInfoMsg::default()
+        ..CameraInfo::default()
     }
 }
 
 /// A 16UC1 depth frame (millimetres, 0 = no reading, little endian) as the Kinect driver
 /// publishes it.
-pub fn depth_image_msg(info: &CameraInfo, millimetres: &[u16], stamp: Time) -> Image {
+pub fn depth_image_msg(info: &CameraIntrinsics, millimetres: &[u16], stamp: Time) -> Image {
     Image {
         header: Header {
             stamp,
@@ -291,7 +291,7 @@ mod tests {
             .puck
     }
 
-    fn demonstration_msg() -> JointTrajectoryMsg {
+    fn demonstration_msg() -> JointTrajectory {
         let demonstration =
             Demonstration::from_csv_str(DEMONSTRATION).expect("the demonstration parses");
         trajectory_to_msg(demonstration.trajectory(), &robot())
@@ -337,7 +337,7 @@ mod tests {
     fn bad_messages_are_errors_that_name_the_problem() {
         let robot = robot();
         let good = demonstration_msg();
-        let error = |msg: &JointTrajectoryMsg| trajectory_from_msg(msg, &robot).unwrap_err();
+        let error = |msg: &JointTrajectory| trajectory_from_msg(msg, &robot).unwrap_err();
 
         let mut unknown = good.clone();
         unknown.joint_names[2] = "elbow".into();
@@ -391,7 +391,7 @@ mod tests {
             SimError::PartialVelocities { point: 0, first: 1 }
         ));
 
-        let empty = JointTrajectoryMsg {
+        let empty = JointTrajectory {
             points: Vec::new(),
             ..good
         };
@@ -432,7 +432,7 @@ mod tests {
         assert_eq!(state.velocity, vec![0.0; JOINT_COUNT]);
         assert_eq!(state.validate(), Ok(()));
 
-        let info = CameraInfo::kinect_v1();
+        let info = CameraIntrinsics::kinect_v1();
         let info_msg = camera_info_msg(&info, t);
         assert_eq!(info_msg.validate(), Ok(()));
         assert_eq!(info_msg.header.frame_id, OPTICAL_FRAME_ID);
@@ -444,13 +444,13 @@ mod tests {
     #[test]
     fn strike_results_carry_gap_reward_and_labels() {
         let puck = puck();
-        let result = StrikeResult {
+        let result = SimulatedStrike {
             path: vec![PuckSample {
                 time_s: 0.0,
                 control_xy_m: [0.6, 0.0],
                 target_xy_m: [1.2, 0.0],
             }],
-            min_gap_m: 0.25,
+            min_distance_m: 0.25,
             control_final_xy_m: [0.9, 0.1],
             target_final_xy_m: [1.8, -0.2],
             control_end: PuckEnd::AtRest,

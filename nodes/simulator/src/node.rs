@@ -1,5 +1,5 @@
 //! The `simulator` ROS 2 node's logic without DDS: its parameters ([`Config`]) and
-//! [`SimulatorNode`], which answers `ResetPuck` requests and runs `JointTrajectory` messages as
+//! [`SimulatorNode`], which answers `ResetPuck` requests and runs `ArmTrajectory` messages as
 //! strikes, returning every message to publish, in order ([`Publication`]). The DDS runner
 //! (`ros` module, feature `ros`) only moves messages between topics and this type.
 //!
@@ -22,17 +22,17 @@
 use hockey_msgs::Validate;
 use hockey_msgs::builtin_interfaces::Time;
 use hockey_msgs::geometry_msgs::PointStamped;
-use hockey_msgs::msg::StrikeResult as StrikeResultMsg;
+use hockey_msgs::msg::StrikeResult;
 use hockey_msgs::rosgraph_msgs::Clock;
-use hockey_msgs::sensor_msgs::{CameraInfo as CameraInfoMsg, Image, JointState};
+use hockey_msgs::sensor_msgs::{CameraInfo, Image, JointState};
 use hockey_msgs::srv::{ResetPuckRequest, ResetPuckResponse};
-use hockey_msgs::trajectory_msgs::JointTrajectory as JointTrajectoryMsg;
+use hockey_msgs::trajectory_msgs::JointTrajectory;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::ModelError;
 use robot_model::kinematics::{DEFAULT_STICK_LINK, JOINT_COUNT, RobotModel};
 use robot_model::reward::RewardZones;
-use robot_model::trajectory::JointTrajectory;
+use robot_model::trajectory::ArmTrajectory;
 use serde::Deserialize;
 
 use crate::camera::{CameraScene, DepthCamera};
@@ -44,7 +44,7 @@ use crate::msg::{
     PucksAtRest, StrikeLabel, camera_info_msg, depth_image_msg, failed_strike_msg, joint_state,
     puck_point, puck_stamped, stamp, strike_result_msg, trajectory_from_msg,
 };
-use crate::world::{HockeyWorld, StrikeResult};
+use crate::world::{HockeyWorld, SimulatedStrike};
 
 pub use crate::config::NODE_NAME;
 /// `params/simulator.yaml`, compiled in: the node's defaults, below every `--params-file`
@@ -228,11 +228,11 @@ pub enum Publication {
     /// On [`CONTROL_TOPIC`].
     ControlPuck(PointStamped),
     /// On [`CAMERA_INFO_TOPIC`] (boxed: it is by far the largest message struct).
-    CameraInfo(Box<CameraInfoMsg>),
+    CameraInfo(Box<CameraInfo>),
     /// On [`IMAGE_TOPIC`].
     DepthImage(Image),
     /// On [`STRIKE_RESULT_TOPIC`].
-    StrikeResult(StrikeResultMsg),
+    StrikeResult(StrikeResult),
 }
 
 /// What a reset produced.
@@ -248,7 +248,7 @@ pub struct ResetOutput {
 #[derive(Debug)]
 pub struct StrikeOutput {
     /// The world's result, or why the strike did not run.
-    pub result: Result<StrikeResult, SimError>,
+    pub result: Result<SimulatedStrike, SimError>,
     /// What to publish, in order; the last one is the `StrikeResult`.
     pub publications: Vec<Publication>,
 }
@@ -369,7 +369,7 @@ impl SimulatorNode {
     }
 
     /// Runs one trajectory message as a strike (see the module docs for what it publishes).
-    pub fn execute(&mut self, msg: &JointTrajectoryMsg) -> StrikeOutput {
+    pub fn execute(&mut self, msg: &JointTrajectory) -> StrikeOutput {
         let label = self.next_label();
         self.strikes = self.strikes.saturating_add(1);
         let strike = trajectory_from_msg(msg, self.world.robot())
@@ -431,7 +431,7 @@ impl SimulatorNode {
         let depth =
             self.camera
                 .render_millimetres(&scene, None, &mut ChaCha8Rng::seed_from_u64(seed));
-        let info: &robot_model::CameraInfo = &self.camera.info;
+        let info: &robot_model::CameraIntrinsics = &self.camera.info;
         [
             Publication::CameraInfo(Box::new(camera_info_msg(info, now))),
             Publication::DepthImage(depth_image_msg(info, &depth, now)),
@@ -440,8 +440,8 @@ impl SimulatorNode {
 
     fn strike_publications(
         &mut self,
-        result: &StrikeResult,
-        trajectory: &JointTrajectory,
+        result: &SimulatedStrike,
+        trajectory: &ArmTrajectory,
         label: StrikeLabel,
     ) -> Vec<Publication> {
         let start_ns = self.time_ns;
@@ -545,7 +545,7 @@ mod tests {
         SimulatorNode::new(params(extra).expect("the parameters parse")).expect("the node builds")
     }
 
-    fn demonstration_msg(node: &SimulatorNode) -> JointTrajectoryMsg {
+    fn demonstration_msg(node: &SimulatorNode) -> JointTrajectory {
         let demonstration = Demonstration::from_csv_str(DEMONSTRATION).unwrap();
         trajectory_to_msg(demonstration.trajectory(), node.world().robot())
     }
@@ -750,7 +750,7 @@ mod tests {
         };
         assert!(last.valid);
         assert_eq!((last.episode, last.step), (2, 0));
-        assert_eq!(last.min_distance, direct.min_gap_m);
+        assert_eq!(last.min_distance, direct.min_distance_m);
         assert_eq!(last.target_final.x, direct.target_final_xy_m[0]);
         assert_eq!(last.header.stamp, stamp(end_ns));
         assert_eq!(last.validate(), Ok(()));

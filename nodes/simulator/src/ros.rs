@@ -222,7 +222,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
                                 label.episode,
                                 label.step,
                                 result.duration_s,
-                                result.min_gap_m,
+                                result.min_distance_m,
                                 result.target_final_xy_m[0],
                                 result.target_final_xy_m[1]
                             ),

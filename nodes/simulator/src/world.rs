@@ -20,7 +20,7 @@ use rapier3d::prelude::{
 use rapier3d::prelude::{Pose, Real, Rotation, Vector};
 use robot_model::ModelError;
 use robot_model::kinematics::{JointVector, PlacedShape, RobotModel, Shape};
-use robot_model::trajectory::JointTrajectory;
+use robot_model::trajectory::ArmTrajectory;
 
 use crate::config::{ContactPair, PuckConfig, SimulatorConfig};
 use crate::error::SimError;
@@ -65,13 +65,13 @@ pub enum StrikeEnd {
 
 /// Everything a strike produced.
 #[derive(Debug, Clone, PartialEq)]
-pub struct StrikeResult {
+pub struct SimulatedStrike {
     /// Puck positions sampled at the configured rate, from t = 0 to the end (always included).
     pub path: Vec<PuckSample>,
     /// Smallest surface gap between the pucks during the strike, m, evaluated at every physics
     /// step: centre distance in the floor plane minus twice the radius, floored at 0 (so 0 means
     /// the control puck touched the target).
-    pub min_gap_m: f64,
+    pub min_distance_m: f64,
     /// Control puck centre at the end, m.
     pub control_final_xy_m: [f64; 2],
     /// Target puck centre at the end, m (where it crossed the border if it left the area).
@@ -128,7 +128,7 @@ pub struct HockeyWorld {
     control: RigidBodyHandle,
     target: RigidBodyHandle,
     target_puck: TargetPuck,
-    last_strike: Option<StrikeResult>,
+    last_strike: Option<SimulatedStrike>,
 }
 
 impl HockeyWorld {
@@ -266,7 +266,7 @@ impl HockeyWorld {
     }
 
     /// The result of the latest strike, if any.
-    pub fn last_strike(&self) -> Option<&StrikeResult> {
+    pub fn last_strike(&self) -> Option<&SimulatedStrike> {
         self.last_strike.as_ref()
     }
 
@@ -295,7 +295,7 @@ impl HockeyWorld {
     /// Runs one strike: the control puck is put at its home, the arm executes `trajectory` from
     /// its rest pose, and the simulation runs until both pucks rest or left the area (or the
     /// time limit). Afterwards the target puck stays where it ended, the arm is back at rest.
-    pub fn strike(&mut self, trajectory: &JointTrajectory) -> Result<StrikeResult, SimError> {
+    pub fn strike(&mut self, trajectory: &ArmTrajectory) -> Result<SimulatedStrike, SimError> {
         trajectory.check_limits(&self.robot)?;
         self.check_start(trajectory)?;
         let puck = self.config.puck.clone();
@@ -341,7 +341,7 @@ impl HockeyWorld {
             control_xy_m: control.xy_m,
             target_xy_m: target.xy_m,
         }];
-        let mut min_gap_m = gap(control.xy_m, target.xy_m);
+        let mut min_distance_m = gap(control.xy_m, target.xy_m);
         let floor_limit_z = -strike_config.floor_stop_depth_m;
         let step_s = 1.0 / rate_hz;
         let max_step_m = strike_config.max_stick_speed_m_per_s * step_s;
@@ -404,7 +404,7 @@ impl HockeyWorld {
                     );
                 }
             }
-            min_gap_m = min_gap_m.min(gap(control.xy_m, target.xy_m));
+            min_distance_m = min_distance_m.min(gap(control.xy_m, target.xy_m));
             let arm_done = floor_stop_s.is_some() || motion_time_s >= trajectory.duration();
             let settled = arm_done && control.settled() && target.settled();
             if settled {
@@ -426,9 +426,9 @@ impl HockeyWorld {
             xy_m: target.xy_m,
             in_play: target.end != PuckEnd::LeftArea,
         };
-        let result = StrikeResult {
+        let result = SimulatedStrike {
             path,
-            min_gap_m,
+            min_distance_m,
             control_final_xy_m: control.xy_m,
             target_final_xy_m: target.xy_m,
             control_end: control.end,
@@ -442,7 +442,7 @@ impl HockeyWorld {
         Ok(result)
     }
 
-    fn check_start(&self, trajectory: &JointTrajectory) -> Result<(), SimError> {
+    fn check_start(&self, trajectory: &ArmTrajectory) -> Result<(), SimError> {
         let start = trajectory.position_at(0.0);
         let rest = self.rest_positions();
         match (0..rest.len())
@@ -461,7 +461,7 @@ impl HockeyWorld {
     /// faster than allowed; returns the new trajectory time and the commanded positions.
     fn speed_limited_step(
         &self,
-        trajectory: &JointTrajectory,
+        trajectory: &ArmTrajectory,
         current: &JointVector,
         motion_time_s: f64,
         step_s: f64,

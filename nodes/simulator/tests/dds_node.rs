@@ -126,7 +126,7 @@ async fn reset_and_strike_over_dds_match_the_in_process_world() -> anyhow::Resul
 
     assert!(result.valid, "{}", result.failure_reason);
     assert_eq!((result.episode, result.step), (EPISODE, 0));
-    assert_eq!(result.min_distance, expected.min_gap_m);
+    assert_eq!(result.min_distance, expected.min_distance_m);
     assert_eq!(
         [result.target_final.x, result.target_final.y],
         expected.target_final_xy_m

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot_model::kinematics::DEFAULT_STICK_LINK;
-use robot_model::{Demonstration, JOINT_COUNT, JointTrajectory, RobotModel, TrajectoryArm};
+use robot_model::{ArmTrajectory, Demonstration, JOINT_COUNT, RobotModel, TrajectoryArm};
 use simulator::{HockeyWorld, PuckEnd, SimError, SimulatorConfig, StrikeEnd};
 
 fn workspace_file(relative: &str) -> PathBuf {
@@ -52,7 +52,7 @@ fn the_demonstration_hits_the_control_puck_into_the_target_puck() {
         (PuckEnd::AtRest, PuckEnd::AtRest)
     );
     assert_eq!(
-        result.min_gap_m, 0.0,
+        result.min_distance_m, 0.0,
         "the control puck reaches the target puck"
     );
     assert_eq!(result.floor_stop_s, None);
@@ -132,7 +132,7 @@ fn the_arm_trait_runs_strikes_from_the_rest_pose() {
 
     let mut elsewhere = demonstration.start_positions();
     elsewhere[0] += 0.1;
-    let away = JointTrajectory::new(vec![0.0], &[elsewhere.to_vec()], None).unwrap();
+    let away = ArmTrajectory::new(vec![0.0], &[elsewhere.to_vec()], None).unwrap();
     assert!(matches!(
         world.execute(&away),
         Err(SimError::StartAwayFromRest { ref joint, .. }) if joint == "lwr_joint_1"
@@ -156,7 +156,7 @@ fn the_stick_speed_is_limited_and_the_floor_stops_the_arm() {
     let swing_end: Vec<f64> = (0..JOINT_COUNT)
         .map(|joint| rest[joint] + 0.99 * velocity_limits[joint] * 0.4 * directions[joint])
         .collect();
-    let swing = JointTrajectory::new(vec![0.0, 0.4], &[rest.to_vec(), swing_end], None).unwrap();
+    let swing = ArmTrajectory::new(vec![0.0, 0.4], &[rest.to_vec(), swing_end], None).unwrap();
     let result = world.strike(&swing).unwrap();
     assert!(
         result.peak_stick_speed_m_per_s <= limit * 1.01,
@@ -173,7 +173,7 @@ fn the_stick_speed_is_limited_and_the_floor_stops_the_arm() {
     let mut down = rest;
     down[1] -= 0.3;
     let into_floor =
-        JointTrajectory::new(vec![0.0, 1.0], &[rest.to_vec(), down.to_vec()], None).unwrap();
+        ArmTrajectory::new(vec![0.0, 1.0], &[rest.to_vec(), down.to_vec()], None).unwrap();
     let result = world.strike(&into_floor).unwrap();
     let stop = result.floor_stop_s.expect("the floor stops the arm");
     assert!(stop > 0.0 && stop < 1.0);

@@ -1,7 +1,7 @@
 //! The hardware seam: an arm that executes timed joint trajectories.
 
 use crate::kinematics::JointVector;
-use crate::trajectory::JointTrajectory;
+use crate::trajectory::ArmTrajectory;
 
 /// An arm that executes a timed joint trajectory and reports when it is done.
 ///
@@ -16,5 +16,5 @@ pub trait TrajectoryArm {
 
     /// Executes `trajectory` (which starts at [`Self::joint_positions`]) and returns once the
     /// motion is finished.
-    fn execute(&mut self, trajectory: &JointTrajectory) -> Result<(), Self::Error>;
+    fn execute(&mut self, trajectory: &ArmTrajectory) -> Result<(), Self::Error>;
 }

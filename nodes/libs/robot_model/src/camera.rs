@@ -1,4 +1,4 @@
-//! The Kinect v1 depth camera as the project models it: its intrinsics ([`CameraInfo`]) and
+//! The Kinect v1 depth camera as the project models it: its intrinsics ([`CameraIntrinsics`]) and
 //! its default pose above the hockey floor ([`default_pose`]), without any rendering (the
 //! simulator crate's `camera` module renders depth images with this model; the puck tracker
 //! reads them with it).
@@ -38,7 +38,7 @@ pub const DEFAULT_CAMERA_ORIENTATION_XYZW: [f64; 4] = [1.0, 0.0, 0.0, 0.0];
 
 /// Camera intrinsics in the layout of ROS `sensor_msgs/CameraInfo` (plumb-bob, no distortion).
 #[derive(Debug, Clone, PartialEq)]
-pub struct CameraInfo {
+pub struct CameraIntrinsics {
     /// Image width, px.
     pub width: u32,
     /// Image height, px.
@@ -55,7 +55,7 @@ pub struct CameraInfo {
     pub frame_id: String,
 }
 
-impl CameraInfo {
+impl CameraIntrinsics {
     /// Pinhole intrinsics without distortion.
     pub fn pinhole(width: u32, height: u32, fx: f64, fy: f64, cx: f64, cy: f64) -> Self {
         Self {
@@ -128,7 +128,7 @@ mod tests {
 
     #[test]
     fn camera_info_is_the_kinect_v1() {
-        let info = CameraInfo::kinect_v1();
+        let info = CameraIntrinsics::kinect_v1();
         assert_eq!((info.width, info.height), (640, 480));
         assert_eq!(
             info.k,

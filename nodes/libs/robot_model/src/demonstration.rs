@@ -14,7 +14,7 @@ use std::path::Path;
 
 use crate::error::ModelError;
 use crate::kinematics::{JOINT_COUNT, JointVector};
-use crate::trajectory::JointTrajectory;
+use crate::trajectory::ArmTrajectory;
 
 /// Number of primitive parameters: goal positions and goal velocities of all joints.
 pub const OMEGA_LEN: usize = 2 * JOINT_COUNT;
@@ -25,7 +25,7 @@ pub const TIME_COLUMN: &str = "time_s";
 /// A recorded demonstration (positions only, as recorded).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Demonstration {
-    trajectory: JointTrajectory,
+    trajectory: ArmTrajectory,
 }
 
 impl Demonstration {
@@ -80,12 +80,12 @@ impl Demonstration {
                 "needs at least three samples (the final velocity is a 3-point difference)".into(),
             ));
         }
-        let trajectory = JointTrajectory::new(times, &positions, None)?;
+        let trajectory = ArmTrajectory::new(times, &positions, None)?;
         Ok(Self { trajectory })
     }
 
     /// The recording as a trajectory (linearly interpolated between samples).
-    pub fn trajectory(&self) -> &JointTrajectory {
+    pub fn trajectory(&self) -> &ArmTrajectory {
         &self.trajectory
     }
 

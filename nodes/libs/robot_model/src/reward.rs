@@ -12,10 +12,10 @@ use crate::error::ModelError;
 
 /// Reward of one strike: minus the smallest control-to-target puck gap (m) during it.
 ///
-/// The gap is the one the simulator crate's `StrikeResult::min_gap_m` reports: centre distance
+/// The gap is the one the simulator crate's `SimulatedStrike::min_distance_m` reports: centre distance
 /// minus twice the puck radius, 0 once the pucks touch, so every hit earns 0.
-pub fn strike_reward(min_gap_m: f64) -> f64 {
-    -min_gap_m
+pub fn strike_reward(min_distance_m: f64) -> f64 {
+    -min_distance_m
 }
 
 /// Concentric reward zones around the robot base, as distances on the floor.

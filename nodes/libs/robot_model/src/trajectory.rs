@@ -1,12 +1,12 @@
 //! Timed joint trajectories, as a `trajectory_msgs/JointTrajectory` carries them: time stamps
 //! from the start of the motion, joint positions and optionally joint velocities; and the one
 //! conversion of trajectory points into that message ([`write_points`], with the one rule for
-//! times it cannot carry, [`time_from_start`]), for this crate's [`JointTrajectory`] and the
+//! times it cannot carry, [`time_from_start`]), for this crate's [`ArmTrajectory`] and the
 //! DMP executor's planned trajectories alike.
 
 use hockey_msgs::builtin_interfaces::Duration;
 use hockey_msgs::std_msgs::Header;
-use hockey_msgs::trajectory_msgs::{JointTrajectory as JointTrajectoryMsg, JointTrajectoryPoint};
+use hockey_msgs::trajectory_msgs::{JointTrajectory, JointTrajectoryPoint};
 
 use crate::error::ModelError;
 use crate::kinematics::{JOINT_COUNT, JointVector, RobotModel};
@@ -61,13 +61,13 @@ pub fn write_points<'a>(
 /// linearly otherwise. Before the first point it holds the first position; after the last it
 /// holds the last (the arm stops there).
 #[derive(Debug, Clone, PartialEq)]
-pub struct JointTrajectory {
+pub struct ArmTrajectory {
     times: Vec<f64>,
     positions: Vec<JointVector>,
     velocities: Option<Vec<JointVector>>,
 }
 
-impl JointTrajectory {
+impl ArmTrajectory {
     /// Validates and builds a trajectory; `positions[i]` (and `velocities[i]`) belong to
     /// `times[i]` (s from the start of the motion), joints in chain order.
     pub fn new(
@@ -150,13 +150,13 @@ impl JointTrajectory {
     /// The trajectory as the arm topic carries it, for the joints `joint_names` (chain
     /// order): [`write_points`] of its points (velocities when it has them), a zero header
     /// stamp (start on arrival).
-    pub fn to_msg(&self, joint_names: Vec<String>) -> JointTrajectoryMsg {
+    pub fn to_msg(&self, joint_names: Vec<String>) -> JointTrajectory {
         let rows = self.times.iter().zip(&self.positions).enumerate();
         let rows = rows.map(|(point, (&time, positions))| {
             let velocities = self.velocities.as_ref().map_or(&[][..], |v| &v[point][..]);
             (time, &positions[..], velocities)
         });
-        let mut message = JointTrajectoryMsg {
+        let mut message = JointTrajectory {
             header: Header::default(),
             joint_names,
             points: Vec::with_capacity(self.times.len()),
@@ -367,7 +367,7 @@ mod tests {
     fn the_message_carries_the_points_and_reuses_its_allocations() {
         let (zero, one) = ([0.0; JOINT_COUNT], [1.0; JOINT_COUNT]);
         let names: Vec<String> = (1..=JOINT_COUNT).map(|j| format!("j{j}")).collect();
-        let with_velocities = JointTrajectory::new(
+        let with_velocities = ArmTrajectory::new(
             vec![0.0, 0.5],
             &rows(&[zero, one]),
             Some(&rows(&[one, zero])),
@@ -381,7 +381,7 @@ mod tests {
         assert_eq!(message.points[0].velocities, one);
         assert_eq!(message.points[1].time_from_start.nanosec, 500_000_000);
         assert!(message.points[1].accelerations.is_empty());
-        let without = JointTrajectory::new(vec![0.25], &rows(&[one]), None).unwrap();
+        let without = ArmTrajectory::new(vec![0.25], &rows(&[one]), None).unwrap();
         assert!(
             without.to_msg(names.clone()).points[0]
                 .velocities
@@ -396,7 +396,7 @@ mod tests {
         let bad = write_points([(-1.0, &one[..], &[][..])], &mut points);
         assert!(matches!(bad, Err(ModelError::TimeFromStart { time: -1.0 })));
         // A trajectory is checked with the same rule when it is built.
-        let too_long = JointTrajectory::new(vec![0.0, 3e9], &rows(&[zero, zero]), None);
+        let too_long = ArmTrajectory::new(vec![0.0, 3e9], &rows(&[zero, zero]), None);
         assert!(matches!(
             too_long,
             Err(ModelError::TimeFromStart { time: 3e9 })
@@ -409,19 +409,19 @@ mod tests {
         let mut with_nan = zero;
         with_nan[3] = f64::NAN;
         assert!(matches!(
-            JointTrajectory::new(vec![], &[], None),
+            ArmTrajectory::new(vec![], &[], None),
             Err(ModelError::EmptyTrajectory)
         ));
         assert!(matches!(
-            JointTrajectory::new(vec![0.0, 1.0], &rows(&[zero, with_nan]), None),
+            ArmTrajectory::new(vec![0.0, 1.0], &rows(&[zero, with_nan]), None),
             Err(ModelError::NonFinite { point: 1, .. })
         ));
         assert!(matches!(
-            JointTrajectory::new(vec![0.0, f64::INFINITY], &rows(&[zero, zero]), None),
+            ArmTrajectory::new(vec![0.0, f64::INFINITY], &rows(&[zero, zero]), None),
             Err(ModelError::NonFinite { point: 1, .. })
         ));
         assert!(matches!(
-            JointTrajectory::new(vec![0.0], &[vec![0.0; 6]], None),
+            ArmTrajectory::new(vec![0.0], &[vec![0.0; 6]], None),
             Err(ModelError::JointCount {
                 point: 0,
                 got: 6,
@@ -429,19 +429,19 @@ mod tests {
             })
         ));
         assert!(matches!(
-            JointTrajectory::new(vec![0.0, 1.0], &rows(&[zero]), None),
+            ArmTrajectory::new(vec![0.0, 1.0], &rows(&[zero]), None),
             Err(ModelError::RowCountMismatch { .. })
         ));
         assert!(matches!(
-            JointTrajectory::new(vec![0.0, 1.0, 1.0], &rows(&[zero, zero, zero]), None),
+            ArmTrajectory::new(vec![0.0, 1.0, 1.0], &rows(&[zero, zero, zero]), None),
             Err(ModelError::NonIncreasingTime { point: 2, .. })
         ));
         assert!(matches!(
-            JointTrajectory::new(vec![-0.1], &rows(&[zero]), None),
+            ArmTrajectory::new(vec![-0.1], &rows(&[zero]), None),
             Err(ModelError::NonIncreasingTime { point: 0, .. })
         ));
         assert!(matches!(
-            JointTrajectory::new(
+            ArmTrajectory::new(
                 vec![0.0, 1.0],
                 &rows(&[zero, zero]),
                 Some(&rows(&[zero, with_nan]))
@@ -456,21 +456,21 @@ mod tests {
         let zero = [0.0; JOINT_COUNT];
         let mut too_far = zero;
         too_far[1] = 2.2; // A2 is limited to +-120 deg = 2.094 rad
-        let beyond = JointTrajectory::new(vec![0.0, 10.0], &rows(&[zero, too_far]), None).unwrap();
+        let beyond = ArmTrajectory::new(vec![0.0, 10.0], &rows(&[zero, too_far]), None).unwrap();
         assert!(matches!(
             beyond.check_limits(&robot),
             Err(ModelError::PositionLimit { point: 1, ref joint, .. }) if joint == "lwr_joint_2"
         ));
         let mut moved = zero;
         moved[0] = 1.0;
-        let too_fast = JointTrajectory::new(vec![0.0, 0.1], &rows(&[zero, moved]), None).unwrap();
+        let too_fast = ArmTrajectory::new(vec![0.0, 0.1], &rows(&[zero, moved]), None).unwrap();
         assert!(matches!(
             too_fast.check_limits(&robot),
             Err(ModelError::VelocityLimit { point: 1, .. })
         ));
         let mut fast = zero;
         fast[6] = 100.0;
-        let given_too_fast = JointTrajectory::new(
+        let given_too_fast = ArmTrajectory::new(
             vec![0.0, 10.0],
             &rows(&[zero, zero]),
             Some(&rows(&[zero, fast])),
@@ -480,7 +480,7 @@ mod tests {
             given_too_fast.check_limits(&robot),
             Err(ModelError::VelocityLimit { point: 1, .. })
         ));
-        let fine = JointTrajectory::new(vec![0.0, 10.0], &rows(&[zero, moved]), None).unwrap();
+        let fine = ArmTrajectory::new(vec![0.0, 10.0], &rows(&[zero, moved]), None).unwrap();
         assert!(fine.check_limits(&robot).is_ok());
     }
 
@@ -490,14 +490,14 @@ mod tests {
         end[0] = 1.0;
         let times = vec![1.0, 2.0];
         let linear =
-            JointTrajectory::new(times.clone(), &rows(&[[0.0; JOINT_COUNT], end]), None).unwrap();
+            ArmTrajectory::new(times.clone(), &rows(&[[0.0; JOINT_COUNT], end]), None).unwrap();
         assert_eq!(linear.position_at(0.0)[0], 0.0);
         assert_eq!(linear.position_at(1.25)[0], 0.25);
         assert_eq!(linear.position_at(3.0)[0], 1.0);
         assert_eq!(linear.duration(), 2.0);
         // Zero velocities at both ends: the cubic is the smoothstep 3s^2 - 2s^3.
         let zero_velocities = rows(&[[0.0; JOINT_COUNT], [0.0; JOINT_COUNT]]);
-        let hermite = JointTrajectory::new(
+        let hermite = ArmTrajectory::new(
             times,
             &rows(&[[0.0; JOINT_COUNT], end]),
             Some(&zero_velocities),
