@@ -34,7 +34,6 @@
 //! never a panic.
 
 use std::collections::VecDeque;
-use std::path::Path;
 
 use hockey_msgs::Validate;
 use hockey_msgs::builtin_interfaces::Time;
@@ -199,11 +198,7 @@ impl Geometry {
 
     /// From a simulator parameter file, or the embedded `params/simulator.yaml` for `""`.
     pub fn load(world_params_file: &str) -> Result<Self, ConfigError> {
-        let config = if world_params_file.is_empty() {
-            SimulatorConfig::from_ros_yaml(simulator::assets::SIMULATOR_PARAMS)?
-        } else {
-            SimulatorConfig::from_file(Path::new(world_params_file))?
-        };
+        let config = SimulatorConfig::from_world_params_file(world_params_file)?;
         Ok(Self::from_simulator(&config))
     }
 }

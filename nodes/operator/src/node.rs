@@ -3,7 +3,6 @@
 //! the person to put the target puck at the start the request names (drawn from its seed, as
 //! the simulator would), then answer with that position. Times are the caller's.
 
-use std::path::Path;
 use std::time::{Duration, Instant};
 
 use hockey_msgs::builtin_interfaces::Time;
@@ -79,11 +78,7 @@ pub struct Operator {
 impl Operator {
     /// The operator of `config`, with the start distribution of its world.
     pub fn new(config: &Config) -> Result<Self, ConfigError> {
-        let world = if config.world_params_file.is_empty() {
-            SimulatorConfig::from_ros_yaml(simulator::assets::SIMULATOR_PARAMS)?
-        } else {
-            SimulatorConfig::from_file(Path::new(&config.world_params_file))?
-        };
+        let world = SimulatorConfig::from_world_params_file(&config.world_params_file)?;
         let repeat_window = Duration::try_from_secs_f64(config.repeat_window_s)
             .map_err(|_| ConfigError::Value("repeat_window_s must be finite and >= 0"))?;
         Ok(Self {

@@ -168,6 +168,16 @@ impl SimulatorConfig {
         Self::from_param_file(&ParamFile::parse(path.display().to_string(), &text)?)
     }
 
+    /// The configuration of another node's `world_params_file` parameter: that file, or the
+    /// embedded `params/simulator.yaml` (what the simulator node runs on by default) for `""`.
+    pub fn from_world_params_file(world_params_file: &str) -> Result<Self, SimError> {
+        if world_params_file.is_empty() {
+            Self::from_ros_yaml(crate::assets::SIMULATOR_PARAMS)
+        } else {
+            Self::from_file(Path::new(world_params_file))
+        }
+    }
+
     /// Parses ROS 2 parameter YAML text (see the module docs) and validates the values;
     /// messages name the text [`TEXT_LABEL`].
     pub fn from_ros_yaml(text: &str) -> Result<Self, SimError> {
