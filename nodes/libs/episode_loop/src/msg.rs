@@ -19,6 +19,8 @@ pub fn episode_sample(result: &EpisodeResult) -> EpisodeSample {
             .map(<[f64]>::to_vec)
             .collect()
     };
+    // The message speaks the game, the learner the method (and serves the via-point task
+    // too): a strike's reward is a step's R_k, the zone reward the final reward r(s_{K+1}).
     EpisodeSample {
         states: rows(&result.states, result.state_dim),
         options: result.options.iter().map(|&o| o as usize).collect(),
