@@ -4,7 +4,7 @@
 //!
 //! | topic (as written, remappable) | type | QoS |
 //! |---|---|---|
-//! | `/simulator/target_puck`, `/simulator/control_puck` (subscribed) | geometry_msgs/PointStamped | `reliable(100)` (see below) |
+//! | `/simulator/target_puck`, `/simulator/control_puck` (subscribed) | geometry_msgs/PointStamped | `reliable(1000)` (see below) |
 //! | `/puck_tracker/target_puck`, `/puck_tracker/control_puck` (subscribed) | geometry_msgs/PointStamped | `sensor_data()` |
 //! | `/episode_manager/decision_request` (subscribed) | hockey_msgs/DecisionRequest | `commands()` |
 //! | `/episode_manager/strike_result` (subscribed) | hockey_msgs/StrikeResult | `results()` |
@@ -15,8 +15,9 @@
 //! The simulator's pucks are read reliably: it sends a strike's samples in one burst, and a
 //! best-effort reader that loses the last datagrams of a burst (a full socket buffer on a busy
 //! machine) draws the path ending where the puck was still moving, 10-20 cm short of where it
-//! came to rest. The simulator's writer is reliable and keeps its last 10 samples, so the end of
-//! every burst is repaired. The tracker's pucks stay best effort: a camera pipeline swapped in
+//! came to rest. The simulator's writer is reliable and keeps its last 1000 samples (several
+//! strikes' bursts), and so does this reader, so every sample of a strike is repaired even when
+//! the next episode's have been sent meanwhile. The tracker's pucks stay best effort: a camera pipeline swapped in
 //! for it may publish best effort, and a reliable reader would not match it.
 
 use hockey_msgs::geometry_msgs::PointStamped;
@@ -102,7 +103,7 @@ pub fn start(node: &mut RosNode) -> anyhow::Result<NodeTask<anyhow::Error>> {
     let mut logic = GameMarkers::new(config, geometry)?;
     let fqn = node.fully_qualified_name();
     let sensor = qos::sensor_data();
-    let truth = qos::reliable(100);
+    let truth = qos::reliable(simulator::node::PUCK_HISTORY_DEPTH);
     let [truth_target, truth_control] =
         TRUTH_TOPICS.map(|topic| node.create_subscription::<PointStamped>(topic, &truth));
     let [tracked_target, tracked_control] =

@@ -55,6 +55,11 @@ pub const DEFAULT_PARAMS: &str = crate::assets::SIMULATOR_PARAMS;
 pub const ARM_TOPIC: &str = "/joint_trajectory_controller/joint_trajectory";
 /// Simulation time (published): `rosgraph_msgs/Clock`.
 pub const CLOCK_TOPIC: &str = "/clock";
+/// History of the pucks' reliable writers (and of a reader that must draw every sample, as
+/// `game_markers`): a strike's burst is 70-120 samples a puck, and a reader that falls behind
+/// on a loaded machine is repaired only from what the writer still holds. With the last 10 held,
+/// the next episode's samples pushed a strike's end out before it was repaired.
+pub const PUCK_HISTORY_DEPTH: usize = 1000;
 /// The arm's joint states (published): `sensor_msgs/JointState`.
 pub const JOINT_STATES_TOPIC: &str = "/joint_states";
 /// Ground truth of the target puck (published): `geometry_msgs/PointStamped`.

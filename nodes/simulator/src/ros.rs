@@ -7,7 +7,7 @@
 //! | `/joint_trajectory_controller/joint_trajectory` (subscribed) | trajectory_msgs/JointTrajectory | `reliable(10)` |
 //! | `/clock` | rosgraph_msgs/Clock | `clock()` |
 //! | `/joint_states` | sensor_msgs/JointState | `reliable(10)` |
-//! | `~/target_puck`, `~/control_puck` | geometry_msgs/PointStamped | `reliable(10)` |
+//! | `~/target_puck`, `~/control_puck` | geometry_msgs/PointStamped | `reliable(PUCK_HISTORY_DEPTH)` = `reliable(1000)` |
 //! | `~/strike_result` | hockey_msgs/StrikeResult | `results()` |
 //! | `depth/image_raw`, `depth/camera_info` (with `publish_depth`) | sensor_msgs/Image 16UC1, CameraInfo | `sensor_data()` |
 //! | `~/reset_puck` (served) | hockey_msgs/srv/ResetPuck | `reliable(10)` |
@@ -32,8 +32,8 @@ use ros_common::{NodeTask, RosArgs, RosNode, RosNodeBuilder, qos, service};
 
 use crate::node::{
     ARM_TOPIC, CAMERA_INFO_TOPIC, CLOCK_TOPIC, CONTROL_TOPIC, Config, DEFAULT_PARAMS, IMAGE_TOPIC,
-    JOINT_STATES_TOPIC, NODE_NAME, Publication, RESET_SERVICE, STRIKE_RESULT_TOPIC, SimulatorNode,
-    TARGET_TOPIC,
+    JOINT_STATES_TOPIC, NODE_NAME, PUCK_HISTORY_DEPTH, Publication, RESET_SERVICE,
+    STRIKE_RESULT_TOPIC, SimulatorNode, TARGET_TOPIC,
 };
 
 /// One publisher per output topic (the depth pair only with `publish_depth`).
@@ -61,8 +61,8 @@ impl Publishers {
             fqn: node.fully_qualified_name(),
             clock: node.create_publisher(CLOCK_TOPIC, &qos::clock())?,
             joint_states: node.create_publisher(JOINT_STATES_TOPIC, &qos::reliable(10))?,
-            target: node.create_publisher(TARGET_TOPIC, &qos::reliable(10))?,
-            control: node.create_publisher(CONTROL_TOPIC, &qos::reliable(10))?,
+            target: node.create_publisher(TARGET_TOPIC, &qos::reliable(PUCK_HISTORY_DEPTH))?,
+            control: node.create_publisher(CONTROL_TOPIC, &qos::reliable(PUCK_HISTORY_DEPTH))?,
             strike_result: node.create_publisher(STRIKE_RESULT_TOPIC, &qos::results())?,
             depth,
         })
