@@ -466,16 +466,15 @@ impl GameMarkers {
         let reached = self.reached();
         let mut out = Vec::new();
         let mut early = 0;
-        while let Some((stamp, _)) = self.pending.front() {
-            let reached = reached.is_none_or(|r| nanos(r) >= nanos(*stamp));
-            let overflow = self.pending.len() > MAX_PENDING;
+        while let Some((stamp, view)) = self.pending.pop_front() {
+            let reached = reached.is_none_or(|r| nanos(r) >= nanos(stamp));
+            // The bound counts the one just taken out.
+            let overflow = self.pending.len() >= MAX_PENDING;
             if !reached && !overflow {
+                self.pending.push_front((stamp, view));
                 break;
             }
             early += usize::from(!reached);
-            let Some((stamp, view)) = self.pending.pop_front() else {
-                break;
-            };
             out.push(self.render(stamp, &view));
         }
         (out, early)
