@@ -43,12 +43,14 @@ learner:
       options: 1                    # options per step
       episodes_per_iteration: 50    # episodes between policy updates
       reuse_iterations: 2           # iterations whose episodes enter an update
+      reuse_weighting: uniform      # or importance: older episodes weighted by their density ratio
       ridge: 1.0e-6
       covariance_floor: 1.0e-6
       covariance_shrinkage: 0.3     # weight of the old covariance in the new one (0 = plain ML)
       feature_degree: 4             # polynomial degree of the value features (the paper: 2)
       state_dependent_options: true
       final_state_distribution: false
+      final_distance_bonus: 0.0     # learning bonus per unit of |s_{K+1} - final_distance_origin| (0 = none)
       max_solver_iterations: 500
       kl_tolerance: 0.1
     # The model-based learner's transition model (learner::ModelConfig; read with

@@ -18,6 +18,22 @@ pub enum KappaMode {
     RelativeToCurrent,
 }
 
+/// How the episodes of earlier iterations enter an update (`reuse_iterations` > 1).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReuseWeighting {
+    /// Every stored episode counts as if the current policy had drawn it, as in the reference
+    /// implementations (the paper's setting; the default).
+    #[default]
+    Uniform,
+    /// Each episode is weighted by the ratio of the current policy's density of its decisions
+    /// to the density of the policy that drew them (the exact ratio of its path of states and
+    /// decisions, since the transitions cancel), truncated at sqrt(N) times the mean ratio
+    /// (Ionides 2008) and normalised: the KL bound is then taken against the current policy
+    /// even when most samples came from older ones.
+    Importance,
+}
+
 /// Hyper-parameters of (time-indexed) HiREPS.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -32,9 +48,10 @@ pub struct HirepsConfig {
     pub options: usize,
     /// Episodes collected between two policy updates.
     pub episodes_per_iteration: usize,
-    /// How many of the latest iterations' samples enter an update (1 = no reuse). Reused samples
-    /// enter without importance weights, as in the reference implementations.
+    /// How many of the latest iterations' samples enter an update (1 = no reuse).
     pub reuse_iterations: usize,
+    /// How the reused samples are weighted.
+    pub reuse_weighting: ReuseWeighting,
     /// Ridge term of the weighted linear regressions, relative to the summed weight.
     pub ridge: f64,
     /// Eigenvalue floor of option covariances, as a fraction of the initial variance per dimension.
@@ -66,6 +83,14 @@ pub struct HirepsConfig {
     /// is widened to it. `None` (the paper): no bound.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub entropy_loss_bound: Option<f64>,
+    /// A learning signal inside flat rewards: the update learns from the final reward plus this
+    /// bonus per unit of distance of the final state s_{K+1} from `final_distance_origin`
+    /// (never added to the rewards reported or written). Hockey's zone reward is flat inside a
+    /// zone, and its zones grow with the target puck's distance from the base, so the bonus
+    /// tells strikes that stay in zone 2 which way zone 3 lies. 0 (the paper): none.
+    pub final_distance_bonus: f64,
+    /// The point the final distance is measured from, in state units (empty: the origin).
+    pub final_distance_origin: Vec<f64>,
     /// Maximum dual solver iterations.
     pub max_solver_iterations: usize,
     /// A solution is accepted while every realised KL is below `epsilon * (1 + kl_tolerance)`.
@@ -81,6 +106,7 @@ impl Default for HirepsConfig {
             options: 4,
             episodes_per_iteration: 20,
             reuse_iterations: 3,
+            reuse_weighting: ReuseWeighting::Uniform,
             ridge: 1e-6,
             covariance_floor: 1e-6,
             covariance_shrinkage: 0.0,
@@ -89,6 +115,8 @@ impl Default for HirepsConfig {
             final_state_distribution: false,
             step_size_adaptation: false,
             entropy_loss_bound: None,
+            final_distance_bonus: 0.0,
+            final_distance_origin: Vec::new(),
             max_solver_iterations: 500,
             kl_tolerance: 0.1,
         }
@@ -148,6 +176,16 @@ impl HirepsConfig {
             && !(bound.is_finite() && bound >= 0.0)
         {
             return Err(bad("entropy_loss_bound", bound, "a finite number >= 0"));
+        }
+        if !(self.final_distance_bonus.is_finite() && self.final_distance_bonus >= 0.0) {
+            return Err(bad(
+                "final_distance_bonus",
+                self.final_distance_bonus,
+                "a finite number >= 0",
+            ));
+        }
+        if let Some(v) = self.final_distance_origin.iter().find(|v| !v.is_finite()) {
+            return Err(bad("final_distance_origin", v, "finite numbers"));
         }
         if self.max_solver_iterations == 0 {
             return Err(bad(

@@ -49,6 +49,9 @@ pub struct DualProblem {
     pub epsilon: f64,
     /// Entropy bound kappa per step (absolute nats).
     pub kappa: Vec<f64>,
+    /// log q_k(i) per block: the sample distribution the KL bound is taken against, each summing
+    /// to one (importance weights of reused episodes). `None`: uniform, q_k(i) = 1 / N.
+    log_sample_weights: Option<Vec<Vec<f64>>>,
 }
 
 /// The weights the dual's solution defines.
@@ -111,6 +114,25 @@ impl DualProblem {
             responsibilities,
             epsilon,
             kappa,
+            log_sample_weights: None,
+        }
+    }
+
+    /// The same problem with the KL bounds taken against a weighted sample distribution:
+    /// `log_weights[k][i]` = log q_k(i), one vector of N per block, each a normalised
+    /// distribution. Then `log(Z_k / N)` becomes `log sum_i q_k(i) u_{k,i}`.
+    pub fn with_sample_weights(mut self, log_weights: Vec<Vec<f64>>) -> Self {
+        debug_assert_eq!(log_weights.len(), self.blocks());
+        self.log_sample_weights = Some(log_weights);
+        self
+    }
+
+    /// What `log_z` is reduced by to give log E_q[u]: log N for uniform samples, 0 for weighted
+    /// ones (their log q is inside `log_z`).
+    fn log_normaliser_offset(&self) -> f64 {
+        match self.log_sample_weights {
+            None => (self.samples as f64).ln(),
+            Some(_) => 0.0,
         }
     }
 
@@ -185,14 +207,10 @@ impl DualProblem {
             let v_next = next.map_or(0.0, |v| v[i]);
             scaled_advantage[i] = (reward[i] + v_next - values[k][i]) * inverse_eta;
         }
-        let max = scaled_advantage
-            .iter()
-            .copied()
-            .fold(f64::NEG_INFINITY, f64::max);
-        let mut marginal = vec![0.0; n];
-        for (m, a) in marginal.iter_mut().zip(&scaled_advantage) {
-            *m = (a - max).exp();
-        }
+        let log_q = self.log_sample_weights.as_ref().map(|w| w[k].as_slice());
+        let shifted = |i: usize| scaled_advantage[i] + log_q.map_or(0.0, |q| q[i]);
+        let max = (0..n).map(shifted).fold(f64::NEG_INFINITY, f64::max);
+        let mut marginal: Vec<f64> = (0..n).map(|i| (shifted(i) - max).exp()).collect();
         let (power, mut weights) = if k < self.steps {
             let xi = self.xi(x, k);
             let power = 1.0 + xi / eta;
@@ -252,7 +270,7 @@ impl DualProblem {
 
     /// g(x) and its gradient.
     pub fn value_and_gradient(&self, x: &[f64]) -> (f64, Vec<f64>) {
-        let ln_n = (self.samples as f64).ln();
+        let ln_n = self.log_normaliser_offset();
         let blocks = self.blocks();
         let values = self.all_values(x);
         let mut grad = vec![0.0; self.dimension()];
@@ -305,15 +323,16 @@ impl DualProblem {
     /// The weights at `x`, with realised KL and responsibility entropy per step.
     pub fn weights(&self, x: &[f64]) -> DualWeights {
         let values = self.all_values(x);
-        let ln_n = (self.samples as f64).ln();
+        let ln_n = self.log_normaliser_offset();
         let mut steps = Vec::with_capacity(self.steps);
         let mut kl = Vec::with_capacity(self.blocks());
         let mut entropy = Vec::with_capacity(self.steps);
         let mut terminal = None;
         for k in 0..self.blocks() {
             let block = self.block(x, k, &values);
-            // KL(w || q) with q_{i,o} = p~(o|i) / N (steps) or 1 / N (final states), using
-            // log w - log q = A/eta + (xi/eta) log p~ - log Z + log N.
+            // KL(w || q) with q_{i,o} = p~(o|i) q(i) (steps) or q(i) (final states), using
+            // log w - log q = A/eta + (xi/eta) log p~ - log Z + log N (q(i) = 1 / N; weighted
+            // samples have their log q(i) inside log Z, and no log N).
             let width = block.weights.len() / self.samples;
             let lp = (k < self.steps).then(|| self.log_responsibilities[k].as_slice());
             let mut divergence = 0.0;

@@ -1,12 +1,12 @@
 //! The learner: sampling decisions, collecting episodes, and the time-indexed HiREPS update.
 
-use crate::config::{HirepsConfig, KappaMode};
+use crate::config::{HirepsConfig, KappaMode, ReuseWeighting};
 use crate::dual::{self, DualProblem, MIN_RESPONSIBILITY};
 use crate::error::{LearnerError, Result, expect_finite, expect_len};
 use crate::features::{Standardiser, feature_matrix, normalise_rows};
 use crate::gaussian::{
-    Gaussian, effective_sample_size, floor_covariance, normalised, weighted_linear_regression,
-    weighted_mean_covariance,
+    Gaussian, effective_sample_size, floor_covariance, log_sum_exp, normalised,
+    weighted_linear_regression, weighted_mean_covariance,
 };
 use crate::policy::{Gating, OptionPolicy, StepPolicy, linear_mean};
 use crate::sample::{EpisodeSample, ProblemShape};
@@ -147,6 +147,12 @@ pub struct Hireps {
     window: VecDeque<Vec<EpisodeSample>>,
     /// Episodes of the iteration being collected.
     batch: Vec<EpisodeSample>,
+    /// With `reuse_weighting: importance`: log pi_k(omega_k | s_k) of every episode of `window`
+    /// and `batch` (same layout), per step, under the policy that drew it; else empty.
+    #[serde(default, skip_serializing_if = "VecDeque::is_empty")]
+    window_log_densities: VecDeque<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    batch_log_densities: Vec<Vec<f64>>,
     rng: ChaCha8Rng,
     iteration: usize,
     /// The previous update's dual solution: the next solve starts there.
@@ -167,6 +173,7 @@ impl Hireps {
     ) -> Result<Self> {
         config.validate()?;
         shape.validate()?;
+        check_distance_origin(&config, &shape)?;
         expect_len("initial mean", shape.omega_dim, initial.mean.len())?;
         expect_len("initial std", shape.omega_dim, initial.std.len())?;
         expect_finite("initial mean", &initial.mean)?;
@@ -205,6 +212,8 @@ impl Hireps {
             omega_scale,
             window: VecDeque::new(),
             batch: Vec::new(),
+            window_log_densities: VecDeque::new(),
+            batch_log_densities: Vec::new(),
             rng,
             iteration: 0,
             last_dual_solution: None,
@@ -223,6 +232,7 @@ impl Hireps {
     pub(crate) fn check_loaded(&self) -> Result<()> {
         self.config.validate()?;
         self.shape.validate()?;
+        check_distance_origin(&self.config, &self.shape)?;
         let ProblemShape {
             steps,
             state_dim,
@@ -236,6 +246,29 @@ impl Hireps {
         crate::error::expect_finite("exploration scale", self.omega_scale.as_slice())?;
         for sample in self.window.iter().flatten().chain(&self.batch) {
             sample.validate(&self.shape, self.config.options)?;
+        }
+        if self.config.reuse_weighting == ReuseWeighting::Importance {
+            let batches = self.window.iter().chain(std::iter::once(&self.batch));
+            let densities = self
+                .window_log_densities
+                .iter()
+                .chain(std::iter::once(&self.batch_log_densities));
+            expect_len(
+                "batches with sampling densities",
+                self.window.len() + 1,
+                self.window_log_densities.len() + 1,
+            )?;
+            for (batch, densities) in batches.zip(densities) {
+                expect_len(
+                    "episodes with sampling densities",
+                    batch.len(),
+                    densities.len(),
+                )?;
+                for episode in densities {
+                    expect_len("sampling densities per episode (K)", steps, episode.len())?;
+                    crate::error::expect_finite("sampling densities", episode)?;
+                }
+            }
         }
         if !self.evolution_paths.is_empty() {
             expect_len("evolution paths (K)", steps, self.evolution_paths.len())?;
@@ -289,7 +322,64 @@ impl Hireps {
     /// from the reuse window and the health report returned. A malformed or non-finite episode is
     /// refused with an error and not stored.
     pub fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>> {
-        Ok(self.collect(episode)?.map(|samples| self.update(&samples)))
+        let Some(samples) = self.collect(episode)? else {
+            return Ok(None);
+        };
+        let sample_weights = self.importance_log_weights(&samples);
+        Ok(Some(self.update_weighted(&samples, sample_weights)))
+    }
+
+    /// The samples with `final_distance_bonus` added to their final rewards; `None` without a
+    /// bonus.
+    fn with_distance_bonus(&self, samples: &[EpisodeSample]) -> Option<Vec<EpisodeSample>> {
+        let bonus = self.config.final_distance_bonus;
+        if bonus == 0.0 {
+            return None;
+        }
+        let origin = &self.config.final_distance_origin;
+        let shaped = samples.iter().map(|episode| {
+            let final_state = &episode.states[self.shape.steps];
+            let squared: f64 = final_state
+                .iter()
+                .enumerate()
+                .map(|(j, v)| (v - origin.get(j).copied().unwrap_or(0.0)).powi(2))
+                .sum();
+            EpisodeSample {
+                final_reward: episode.final_reward + bonus * squared.sqrt(),
+                ..episode.clone()
+            }
+        });
+        Some(shaped.collect())
+    }
+
+    /// log q(i) of the window's samples (in `collect`'s order) for the dual, the same for every
+    /// block, with `reuse_weighting: importance` and episodes of older policies in the window;
+    /// else `None`. Episode i's ratio is prod_k pi_k(omega_k|s_k) / pi_k^drew(omega_k|s_k), the
+    /// ratio of its whole path (which weights every step's marginal correctly, and keeps the
+    /// blocks' feature matching consistent at w = q), truncated at sqrt(N) times its mean and
+    /// normalised.
+    fn importance_log_weights(&self, samples: &[EpisodeSample]) -> Option<Vec<Vec<f64>>> {
+        if self.config.reuse_weighting != ReuseWeighting::Importance || self.window.len() < 2 {
+            return None;
+        }
+        let drew = self.window_log_densities.iter().flatten();
+        let log_ratio: Vec<f64> = samples
+            .iter()
+            .zip(drew)
+            .map(|(episode, drew)| {
+                (0..self.shape.steps)
+                    .map(|k| {
+                        self.policies[k].log_density(&episode.states[k], &episode.omegas[k])
+                            - drew[k]
+                    })
+                    .sum()
+            })
+            .collect();
+        let truncated: Vec<f64> = log_ratio.iter().map(|r| r.min(0.0)).collect();
+        let total = log_sum_exp(&truncated);
+        let log_weights: Vec<f64> = truncated.iter().map(|r| r - total).collect();
+        let blocks = self.shape.steps + usize::from(self.config.final_state_distribution);
+        Some(vec![log_weights; blocks])
     }
 
     /// Adds one finished episode to the batch; once the batch is full, moves it into the reuse
@@ -297,20 +387,42 @@ impl Hireps {
     /// [`Hireps::record`] does; the model-based learner adds its virtual episodes first).
     pub(crate) fn collect(&mut self, episode: EpisodeSample) -> Result<Option<Vec<EpisodeSample>>> {
         episode.validate(&self.shape, self.config.options)?;
+        if self.config.reuse_weighting == ReuseWeighting::Importance {
+            let densities = (0..self.shape.steps)
+                .map(|k| self.policies[k].log_density(&episode.states[k], &episode.omegas[k]))
+                .collect();
+            self.batch_log_densities.push(densities);
+        }
         self.batch.push(episode);
         if self.batch.len() < self.config.episodes_per_iteration {
             return Ok(None);
         }
         self.window.push_back(std::mem::take(&mut self.batch));
+        if self.config.reuse_weighting == ReuseWeighting::Importance {
+            self.window_log_densities
+                .push_back(std::mem::take(&mut self.batch_log_densities));
+        }
         while self.window.len() > self.config.reuse_iterations {
             self.window.pop_front();
+            self.window_log_densities.pop_front();
         }
         Ok(Some(self.window.iter().flatten().cloned().collect()))
     }
 
-    /// One HiREPS update from `samples`. Failures (too few samples, equal rewards, a failed or
-    /// non-finite solve, a violated KL bound) keep the old policy and say why in the report.
+    /// One HiREPS update from `samples`, each counted as drawn by the current policy. Failures
+    /// (too few samples, equal rewards, a failed or non-finite solve, a violated KL bound) keep
+    /// the old policy and say why in the report.
     pub fn update(&mut self, samples: &[EpisodeSample]) -> HealthReport {
+        self.update_weighted(samples, None)
+    }
+
+    /// [`Hireps::update`] with the KL bounds taken against the sample distribution
+    /// `sample_weights` (log q_k(i) per block, see [`DualProblem::with_sample_weights`]).
+    fn update_weighted(
+        &mut self,
+        samples: &[EpisodeSample],
+        sample_weights: Option<Vec<Vec<f64>>>,
+    ) -> HealthReport {
         let n = samples.len();
         if n < 2 {
             return rejected_report(self.iteration, samples, "need at least 2 episodes");
@@ -321,7 +433,9 @@ impl Hireps {
         {
             return rejected_report(self.iteration, samples, format!("bad episode: {e}"));
         }
-        let Some(reward_scale) = reward_scale(samples) else {
+        let shaped = self.with_distance_bonus(samples);
+        let learning = shaped.as_deref().unwrap_or(samples);
+        let Some(reward_scale) = reward_scale(learning) else {
             return rejected_report(
                 self.iteration,
                 samples,
@@ -379,7 +493,7 @@ impl Hireps {
             .collect();
         let rewards = (0..k_max)
             .map(|k| {
-                samples
+                learning
                     .iter()
                     .map(|e| {
                         let folded = if k + 1 == k_max && blocks == k_max {
@@ -393,7 +507,7 @@ impl Hireps {
             })
             .collect();
         let final_rewards = (blocks > k_max).then(|| {
-            samples
+            learning
                 .iter()
                 .map(|e| e.final_reward / reward_scale)
                 .collect()
@@ -408,6 +522,10 @@ impl Hireps {
             self.config.epsilon,
             kappa,
         );
+        let problem = match sample_weights {
+            Some(weights) => problem.with_sample_weights(weights),
+            None => problem,
+        };
         let solution = dual::solve(
             &problem,
             self.config.max_solver_iterations,
@@ -619,6 +737,19 @@ fn bound_entropy_loss(
     Some(covariance * (2.0 * (loss - bound) / d).exp())
 }
 
+/// `final_distance_origin` is empty or a point of the state space.
+fn check_distance_origin(config: &HirepsConfig, shape: &ProblemShape) -> Result<()> {
+    let given = config.final_distance_origin.len();
+    if given != 0 && given != shape.state_dim {
+        return Err(LearnerError::InvalidConfig {
+            field: "final_distance_origin",
+            value: format!("{given} values"),
+            expected: "none (the origin) or one per state dimension",
+        });
+    }
+    Ok(())
+}
+
 /// One step's refitted policy and its options' evolution paths.
 type FittedStep = (StepPolicy, Vec<DVector<f64>>);
 
@@ -661,4 +792,118 @@ fn reward_scale(samples: &[EpisodeSample]) -> Option<f64> {
     candidates.extend((0..k).map(|j| std(samples.iter().map(|e| e.step_rewards[j]).collect())));
     candidates.push(std(samples.iter().map(|e| e.final_reward).collect()));
     candidates.into_iter().find(|s| *s > 1e-12 && s.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SHAPE: ProblemShape = ProblemShape {
+        steps: 2,
+        state_dim: 1,
+        omega_dim: 2,
+    };
+
+    /// A learner that reuses 3 batches of 10 with importance weights, fed until its window holds
+    /// 3 batches from 3 different policies (after 2 applied updates, before the third).
+    fn learner_with_a_full_window() -> (Hireps, Vec<EpisodeSample>) {
+        let config = HirepsConfig {
+            options: 1,
+            episodes_per_iteration: 10,
+            reuse_iterations: 3,
+            reuse_weighting: ReuseWeighting::Importance,
+            ..HirepsConfig::default()
+        };
+        let initial = InitialPolicy {
+            mean: vec![0.0; 2],
+            std: vec![1.0; 2],
+            option_spread: 0.0,
+            covariance: None,
+        };
+        let mut learner = Hireps::new(config, SHAPE, &initial, 4).unwrap();
+        let play = |learner: &mut Hireps| {
+            let mut episode = EpisodeSample::with_capacity(2);
+            episode.states = vec![vec![0.0]; 3];
+            for k in 0..2 {
+                let decision = learner.decide(k, &[0.0]).unwrap();
+                episode
+                    .step_rewards
+                    .push(-(decision.omega[0] - 2.0).powi(2));
+                episode.options.push(decision.option);
+                episode.omegas.push(decision.omega);
+            }
+            episode
+        };
+        for _ in 0..20 {
+            let episode = play(&mut learner);
+            let report = learner.record(episode).unwrap();
+            assert!(report.is_none_or(|r| r.applied));
+        }
+        assert_eq!(learner.iteration(), 2);
+        for _ in 0..9 {
+            let episode = play(&mut learner);
+            assert!(learner.record(episode).unwrap().is_none());
+        }
+        let last = play(&mut learner);
+        let samples = learner
+            .collect(last)
+            .unwrap()
+            .expect("the third batch is full");
+        (learner, samples)
+    }
+
+    #[test]
+    fn importance_weights_keep_the_current_batch_whole_and_discount_older_episodes() {
+        let (learner, samples) = learner_with_a_full_window();
+        assert_eq!(samples.len(), 30);
+        let blocks = learner.importance_log_weights(&samples).unwrap();
+        assert_eq!(blocks.len(), 2, "one distribution per step");
+        assert_eq!(blocks[0], blocks[1], "the path's ratio serves every step");
+        let weights: Vec<f64> = blocks[0].iter().map(|l| l.exp()).collect();
+        let total: f64 = weights.iter().sum();
+        assert!((total - 1.0).abs() < 1e-12, "weights sum to {total}");
+        // The current policy drew the last 10: ratio 1, the cap, so they weigh alike and most.
+        let current = weights[20];
+        for w in &weights[20..] {
+            assert!((w - current).abs() < 1e-12 * current, "{w} vs {current}");
+        }
+        assert!(weights[..20].iter().all(|w| *w <= current * (1.0 + 1e-12)));
+        let older: f64 = weights[..20].iter().sum();
+        assert!(
+            older < 20.0 * current * 0.9,
+            "older episodes are discounted: {older} against {}",
+            20.0 * current
+        );
+    }
+
+    #[test]
+    fn uniform_reuse_takes_no_weights_and_keeps_no_densities() {
+        let (mut learner, samples) = learner_with_a_full_window();
+        learner.config.reuse_weighting = ReuseWeighting::Uniform;
+        assert!(learner.importance_log_weights(&samples).is_none());
+        let paper = Hireps::new(
+            HirepsConfig::default(),
+            SHAPE,
+            &InitialPolicy {
+                mean: vec![0.0; 2],
+                std: vec![1.0; 2],
+                option_spread: 0.0,
+                covariance: None,
+            },
+            0,
+        )
+        .unwrap();
+        let text = serde_json::to_string(&paper).unwrap();
+        assert!(!text.contains("log_densities"), "{text}");
+    }
+
+    #[test]
+    fn a_checkpoint_that_lost_its_densities_is_refused() {
+        let (learner, _) = learner_with_a_full_window();
+        assert!(learner.check_loaded().is_ok());
+        let mut broken = learner.clone();
+        broken.window_log_densities.pop_front();
+        let error = broken.check_loaded().unwrap_err().to_string();
+        assert!(error.contains("sampling densities"), "{error}");
+    }
 }

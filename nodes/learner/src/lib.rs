@@ -54,7 +54,7 @@ pub mod solver;
 
 pub use algorithm::{Algorithm, Learner};
 pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointError};
-pub use config::{HirepsConfig, KappaMode};
+pub use config::{HirepsConfig, KappaMode, ReuseWeighting};
 pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
 pub use hireps::{Hireps, InitialPolicy};

@@ -181,6 +181,18 @@ impl StepPolicy {
         (option, self.options[option].mean(state))
     }
 
+    /// log pi(omega | s) = log sum_o pi(o|s) pi(omega|s,o): the density of a decision.
+    pub fn log_density(&self, state: &[f64], omega: &[f64]) -> f64 {
+        let joint: Vec<f64> = self
+            .gating
+            .log_responsibilities(state)
+            .iter()
+            .zip(&self.options)
+            .map(|(g, option)| g + option.log_density(state, omega))
+            .collect();
+        log_sum_exp(&joint)
+    }
+
     /// log p~(o | s, omega) for every option: the posterior responsibilities of (s, omega).
     pub fn log_posterior_responsibilities(&self, state: &[f64], omega: &[f64]) -> Vec<f64> {
         let gating = self.gating.log_responsibilities(state);

@@ -59,9 +59,29 @@ fn random_point(problem: &DualProblem, seed: u64) -> Vec<f64> {
     x
 }
 
+/// Random normalised log sample weights, one distribution per block of `problem`.
+fn random_sample_weights(problem: &DualProblem, blocks: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    (0..blocks)
+        .map(|_| {
+            let raw: Vec<f64> = (0..problem.samples)
+                .map(|_| rng.random::<f64>() + 0.01)
+                .collect();
+            let total: f64 = raw.iter().sum();
+            raw.iter().map(|w| (w / total).ln()).collect()
+        })
+        .collect()
+}
+
 fn check_gradient(steps: usize) {
     for (seed, final_state) in (0..6).map(|s| (s, s % 2 == 1)) {
-        let problem = random_problem(steps, 40, seed, final_state);
+        let mut problem = random_problem(steps, 40, seed, final_state);
+        if seed >= 4 {
+            // The last two draws take their KL bounds against weighted samples.
+            let blocks = steps + usize::from(final_state);
+            let weights = random_sample_weights(&problem, blocks, seed);
+            problem = problem.with_sample_weights(weights);
+        }
         let x = random_point(&problem, 100 + seed);
         let (_, grad) = problem.value_and_gradient(&x);
         for j in 0..x.len() {
@@ -115,4 +135,54 @@ fn solved_dual_meets_constraints() {
         mismatch < 5e-3,
         "feature mismatch {mismatch} (toolbox criterion 5e-3)"
     );
+}
+
+#[test]
+fn uniform_sample_weights_give_the_unweighted_dual() {
+    for final_state in [false, true] {
+        let problem = random_problem(3, 50, 21, final_state);
+        let blocks = 3 + usize::from(final_state);
+        let uniform = vec![vec![-(50f64).ln(); 50]; blocks];
+        let weighted = problem.clone().with_sample_weights(uniform);
+        let x = random_point(&problem, 22);
+        let (g, grad) = problem.value_and_gradient(&x);
+        let (gw, gradw) = weighted.value_and_gradient(&x);
+        assert!((g - gw).abs() <= 1e-12 * g.abs().max(1.0), "{g} vs {gw}");
+        for (a, b) in grad.iter().zip(&gradw) {
+            assert!((a - b).abs() <= 1e-10 * a.abs().max(1.0), "{a} vs {b}");
+        }
+        let (w, ww) = (problem.weights(&x), weighted.weights(&x));
+        for (a, b) in w.kl.iter().zip(&ww.kl) {
+            assert!((a - b).abs() <= 1e-10, "KL {a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn a_weighted_dual_meets_its_bound_against_the_weighted_samples() {
+    let problem = random_problem(3, 200, 11, false);
+    let weights = random_sample_weights(&problem, 3, 12);
+    // A sample of weight ~0 may not be given weight by the new distribution either.
+    let mut weights = weights;
+    let total: f64 = weights[0][1..].iter().map(|l| l.exp()).sum();
+    for block in &mut weights {
+        block[0] = -700.0;
+        block[1..].iter_mut().for_each(|l| *l -= total.ln());
+    }
+    let problem = problem.with_sample_weights(weights);
+    let solution = learner::dual::solve(&problem, 1000, None);
+    assert!(solution.value.is_finite(), "{}", solution.message);
+    let result = problem.weights(&solution.x);
+    for (k, kl) in result.kl.iter().enumerate() {
+        assert!(*kl <= 0.5 * 1.02, "step {k}: KL {kl} against q above 0.5");
+    }
+    for (k, step) in result.steps.iter().enumerate() {
+        let first: f64 = step.column(0).sum();
+        assert!(
+            first < 1e-200,
+            "step {k}: the q ~ 0 sample got weight {first}"
+        );
+    }
+    let mismatch = problem.feature_mismatch(&solution.x);
+    assert!(mismatch < 5e-3, "feature mismatch {mismatch}");
 }
