@@ -50,12 +50,16 @@ learner:
     # The real-robot preset: 300 episodes from one fixed start (docs/exploration.md, "The
     # real-robot preset"; chosen on seeds 0-9, checked on 10-19). Over the embedded
     # params/learner.yaml: an update every 10 episodes from the last 5 updates' episodes (50 per
-    # update, 30 updates in 300 episodes), cumulative step-size adaptation, and the exploration
-    # given on the blade where it passes the puck (task space) instead of per joint.
+    # update, 30 updates in 300 episodes), cumulative step-size adaptation, a learning bonus of
+    # 2 per metre the target puck ends from the reward's base (below; the rewards reported stay
+    # the zones), and the exploration given on the blade where it passes the puck (task space)
+    # instead of per joint.
     hireps:
       episodes_per_iteration: 10
       reuse_iterations: 5
       step_size_adaptation: true
+      final_distance_bonus: 2.0
+      final_distance_origin: [0.0, 0.0]   # episode_manager's reward.base_xy_m
     # Printed by `hockey exploration --params` (its defaults: blade position 1, 1, 0.2 cm,
     # orientation 0.01 rad, velocity 0.03, 0.05, 0.02 m/s, angular velocity 0.05 rad/s, the
     # null space 0.05 of the per-joint exploration) from this repository's URDF and

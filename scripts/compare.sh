@@ -5,7 +5,7 @@
 #   fixed start:  seeds 0-4,  300 episodes  ->  runs/compare/fixed/table.md
 #   the real-robot preset, fixed start, seeds 0-9 and 10-19, 300 episodes, with the paper's
 #   settings and both peers beside it  ->  runs/compare/real-robot/targets.md
-# usage: scripts/compare.sh [SEEDS_RANDOM [SEEDS_FIXED]]   (about 40 min on 2 idle cores)
+# usage: scripts/compare.sh [SEEDS_RANDOM [SEEDS_FIXED]]   (about 45 min on 2 idle cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds_random=${1:-10}
@@ -18,6 +18,8 @@ if [ ! -x "$env_dir/bin/python" ]; then
   python3 -m venv "$env_dir"
   "$env_dir/bin/pip" install --quiet cma==4.6.0 nevergrad==1.0.12 numpy
 fi
+"$env_dir/bin/python" -c "import matplotlib" 2>/dev/null ||
+  "$env_dir/bin/pip" install --quiet matplotlib==3.11.2
 run() { # setting episodes seeds
   local out=runs/compare/$1
   "$env_dir/bin/python" scripts/peers.py --optimizer cma-es --hockey "$hockey" --out "$out/cma-es" \
@@ -38,11 +40,26 @@ JSON
   --algorithms time-indexed,model-based \
   --learner-config runs/compare/fixed-short-batches/learner.json --out runs/compare/fixed-short-batches
 # The real-robot preset (params/real_robot.yaml's learner section) beside the paper's settings
-# with short batches, the paper's preset, episodic, and both peers (episodes 251-300: --tail 50).
+# with short batches, the paper's preset, episodic, and both peers (episodes 251-300: --tail 50);
+# and the preset's candidates: without its distance bonus, and with importance-weighted reuse
+# instead of it (all with the preset's task-space exploration, `--exploration task-space`).
 out=runs/compare/real-robot
+preset='"options": 1, "feature_degree": 4, "covariance_shrinkage": 0.3, "step_size_adaptation": true'
+mkdir -p runs/compare/variants
+echo "{$preset, \"episodes_per_iteration\": 10, \"reuse_iterations\": 5}" \
+  >runs/compare/variants/without-bonus.json
+echo "{$preset, \"episodes_per_iteration\": 10, \"reuse_iterations\": 5, \"reuse_weighting\": \"importance\"}" \
+  >runs/compare/variants/importance-10x5.json
+echo "{$preset, \"episodes_per_iteration\": 5, \"reuse_iterations\": 10, \"reuse_weighting\": \"importance\"}" \
+  >runs/compare/variants/importance-5x10.json
 for first in 0 10; do
   "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 --target-start fixed \
     --algorithms time-indexed --preset real-robot --out "$out/preset-$first"
+  for variant in without-bonus importance-10x5 importance-5x10; do
+    "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 \
+      --target-start fixed --algorithms time-indexed --exploration task-space \
+      --learner-config "runs/compare/variants/$variant.json" --out "$out/$variant-$first"
+  done
   "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 --target-start fixed \
     --algorithms time-indexed,episodic --out "$out/paper-$first"
   "$hockey" train --in-process --compare --seed "$first" --seeds 10 --episodes 300 --target-start fixed \
@@ -54,6 +71,16 @@ for first in 0 10; do
       --target-start fixed --tail 50
   done
 done
+# docs/fixed-start-learning-curve.png
+"$env_dir/bin/python" scripts/plot_curves.py docs/fixed-start-learning-curve.png \
+  --title "hockey, fixed start, 300 episodes, seeds 0-9: mean ± sd over seeds" \
+  --reference "the demonstration, no learning=2.0" \
+  "real-robot preset (task space, CSA, 10 per update, distance bonus 2/m)=$out/preset-0/time-indexed" \
+  "the same without the distance bonus (the previous preset)=$out/without-bonus-0/time-indexed" \
+  "time-indexed, paper preset (50 per update)=$out/paper-0/time-indexed" \
+  "time-indexed, paper, 10 per update=$out/paper-short-batches-0/time-indexed" \
+  "episodic, paper preset=$out/paper-0/episodic" \
+  "CMA-ES (pycma)=$out/cma-es-0/cma-es" "NGOpt (nevergrad)=$out/ngopt-0/ngopt"
 for dir in "$out"/*-0 "$out"/*-10; do
   echo "## $(basename "$dir")"
   python3 scripts/targets.py "$dir" --setting fixed
