@@ -89,7 +89,9 @@ pub struct HirepsConfig {
     /// zone, and its zones grow with the target puck's distance from the base, so the bonus
     /// tells strikes that stay in zone 2 which way zone 3 lies. 0 (the paper): none.
     pub final_distance_bonus: f64,
-    /// The point the final distance is measured from, in state units (empty: the origin).
+    /// The point the final distance is measured from, in state units (empty: the origin; not
+    /// written when empty, since a ROS 2 parameter cannot be an empty list).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub final_distance_origin: Vec<f64>,
     /// Maximum dual solver iterations.
     pub max_solver_iterations: usize,
