@@ -4,7 +4,7 @@
 use crate::Algorithm;
 use crate::report::{self, Curve, mean_std};
 use anyhow::{Context, Result, bail};
-use episode_loop::{EpisodeError, EpisodeRecord, Outcome, Policy, Task};
+use episode_loop::{BatchPolicy, EpisodeError, EpisodeRecord, Outcome, Policy, Task, TrainingLog};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use learner::Learner;
 use learner::{Decision, EpisodeSample, HealthReport};
@@ -31,29 +31,47 @@ pub fn progress(total: u64, label: &str) -> ProgressBar {
 /// played.
 pub type HeldoutRewards = Vec<(usize, Option<f64>)>;
 
-/// [`learn`], and with `evaluate` also the mean policy's held-out reward at every budget of
-/// [`budgets`], played in `heldout` (a world of its own, so the run's episodes are those of a
-/// run without it). Returns the records and the held-out rewards by budget.
+/// Trains `learner` on `tasks` with run seed `seed`, the episodes of each batch played at once,
+/// one per task (the same episodes for any number of tasks, [`episode_loop::train_batched`]),
+/// and with `evaluate` also the mean policy's held-out reward at every budget of [`budgets`],
+/// played in `heldout` (a world of its own, so the run's episodes are those of a run without
+/// it). `inspect` sees what `capture` kept of the task after every valid episode. Returns the
+/// records and the held-out rewards by budget.
 #[allow(clippy::too_many_arguments)]
-pub fn learn_and_evaluate<T: Task, H: Task>(
-    task: &mut T,
+pub fn learn_and_evaluate<T: Task + Send, H: Task + Sync, C: Send>(
+    tasks: &mut [T],
     heldout: &mut H,
     learner: &mut Learner,
     evaluate: bool,
     seed: u64,
     episodes: u64,
     bar: &ProgressBar,
-    inspect: impl FnMut(&T, &EpisodeRecord),
+    capture: impl Fn(&T) -> C + Sync,
+    mut inspect: impl FnMut(&C, &EpisodeRecord),
 ) -> Result<(Vec<EpisodeRecord>, HeldoutRewards)> {
-    let window = learner.config().episodes_per_iteration;
+    let mut line = ProgressLine::new(bar, learner.config().episodes_per_iteration);
     let budgets = if evaluate { budgets(episodes) } else { vec![] };
     let mut evaluated = Evaluated::new(learner, budgets, |l| heldout_reward(heldout, l));
-    let records = learn(task, &mut evaluated, window, seed, episodes, bar, inspect)?;
-    Ok((records, evaluated.heldout))
+    let log = episode_loop::train_batched(
+        tasks,
+        &mut evaluated,
+        seed,
+        episodes,
+        capture,
+        |captured, outcome| {
+            if let Outcome::Valid(r) = outcome {
+                inspect(captured, r);
+                line.episode(r);
+            }
+        },
+    )?;
+    line.finish(&log);
+    Ok((log.records, evaluated.heldout))
 }
 
-/// Trains `learner` on `task` with run seed `seed`; `inspect` sees the task after every valid
-/// episode. The progress bar shows the mean reward over the last `window` episodes.
+/// Trains `learner` on `task` with run seed `seed`, one episode after another; `inspect` sees
+/// the task after every valid episode. The progress bar shows the mean reward over the last
+/// `window` episodes.
 pub fn learn<T: Task>(
     task: &mut T,
     learner: &mut dyn Policy,
@@ -63,15 +81,40 @@ pub fn learn<T: Task>(
     bar: &ProgressBar,
     mut inspect: impl FnMut(&T, &EpisodeRecord),
 ) -> Result<Vec<EpisodeRecord>> {
-    let mut recent = Vec::new();
+    let mut line = ProgressLine::new(bar, window);
     let log = episode_loop::train(task, learner, seed, episodes, |task, outcome| {
-        let Outcome::Valid(r) = outcome else { return };
-        inspect(task, r);
-        recent.push(r.sample.total_reward());
-        bar.inc(1);
+        if let Outcome::Valid(r) = outcome {
+            inspect(task, r);
+            line.episode(r);
+        }
+    })?;
+    line.finish(&log);
+    Ok(log.records)
+}
+
+/// A run's progress bar: valid episodes counted, and at every update the mean reward of the
+/// last `window` episodes and the update's largest KL.
+struct ProgressLine<'a> {
+    bar: &'a ProgressBar,
+    window: usize,
+    recent: Vec<f64>,
+}
+
+impl<'a> ProgressLine<'a> {
+    fn new(bar: &'a ProgressBar, window: usize) -> Self {
+        Self {
+            bar,
+            window,
+            recent: Vec::new(),
+        }
+    }
+
+    fn episode(&mut self, r: &EpisodeRecord) {
+        self.recent.push(r.sample.total_reward());
+        self.bar.inc(1);
         if let Some(h) = &r.update {
-            let tail = &recent[recent.len().saturating_sub(window)..];
-            bar.set_message(format!(
+            let tail = &self.recent[self.recent.len().saturating_sub(self.window)..];
+            self.bar.set_message(format!(
                 "mean reward {:.2}, max KL {:.2}{}",
                 tail.iter().sum::<f64>() / tail.len() as f64,
                 h.kl.iter().copied().fold(0.0, f64::max),
@@ -82,17 +125,20 @@ pub fn learn<T: Task>(
                 }
             ));
         }
-    })?;
-    bar.finish();
-    if !log.invalid.is_empty() {
-        eprintln!(
-            "{} invalid episodes were not given to the learner; the first: episode {}: {}",
-            log.invalid.len(),
-            log.invalid[0].episode,
-            log.invalid[0].reason
-        );
     }
-    Ok(log.records)
+
+    /// Ends the bar; says how many episodes were invalid, and the first one's reason.
+    fn finish(self, log: &TrainingLog) {
+        self.bar.finish();
+        if let Some(first) = log.invalid.first() {
+            eprintln!(
+                "{} invalid episodes were not given to the learner; the first: episode {}: {}",
+                log.invalid.len(),
+                first.episode,
+                first.reason
+            );
+        }
+    }
 }
 
 /// Budgets (valid episodes) at which `--compare` reports (those within the run, and its end).
@@ -173,9 +219,20 @@ impl<'a, E: FnMut(&Learner) -> Option<f64>> Evaluated<'a, E> {
     }
 }
 
-impl<E: FnMut(&Learner) -> Option<f64>> Policy for Evaluated<'_, E> {
-    fn decide(&mut self, k: usize, state: &[f64]) -> Result<Decision, EpisodeError> {
-        Ok(self.learner.decide(k, state)?)
+impl<E: FnMut(&Learner) -> Option<f64> + Sync> BatchPolicy for Evaluated<'_, E> {
+    type Draws = <Learner as BatchPolicy>::Draws;
+
+    fn draw_episode(&mut self) -> Self::Draws {
+        self.learner.draw_episode()
+    }
+
+    fn decide_drawn(
+        &self,
+        k: usize,
+        state: &[f64],
+        draws: &mut Self::Draws,
+    ) -> Result<Decision, EpisodeError> {
+        Ok(self.learner.decide_drawn(k, state, draws)?)
     }
 
     fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
@@ -186,6 +243,10 @@ impl<E: FnMut(&Learner) -> Option<f64>> Policy for Evaluated<'_, E> {
             self.heldout.push((self.recorded, reward));
         }
         Ok(report)
+    }
+
+    fn episodes_until_update(&self) -> usize {
+        self.learner.episodes_until_update()
     }
 }
 

@@ -208,6 +208,40 @@ fn paper_faithful_settings_keep_their_files() {
     }
 }
 
+/// `--workers N` plays each batch's episodes on N copies of the world at once: the files are
+/// those of one worker (the pinned paper-faithful ones) for any N, for every learner.
+#[test]
+fn any_number_of_workers_gives_the_same_files() {
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/paper-faithful");
+    let read = |dir: &Path, file: &str| std::fs::read_to_string(dir.join(file)).unwrap();
+    for algorithm in ["time-indexed", "episodic", "model-based"] {
+        let one = tempdir(&format!("workers-{algorithm}-1"));
+        let flags = ["--algorithm", algorithm, "--episodes", "60", "--seed", "0"];
+        train_with(&one, &flags);
+        for workers in ["2", "3"] {
+            let many = tempdir(&format!("workers-{algorithm}-{workers}"));
+            train_with(&many, &[&flags[..], &["--workers", workers]].concat());
+            for file in ["episodes.csv", "updates.csv"] {
+                let reference = match algorithm {
+                    "model-based" => read(&one, file),
+                    _ => read(&fixtures.join(algorithm), file),
+                };
+                assert!(
+                    read(&many, file) == reference,
+                    "{algorithm}, {workers} workers: {file} differs"
+                );
+            }
+        }
+    }
+    let refused = hockey()
+        .args(["train", "--workers", "2", "--episodes", "3"])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("--in-process"), "{stderr}");
+}
+
 #[test]
 fn episodic_training_runs() {
     let dir = tempdir("train-episodic");

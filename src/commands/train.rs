@@ -54,6 +54,10 @@ pub struct TrainArgs {
     /// run as child processes and train over DDS.
     #[arg(long)]
     pub in_process: bool,
+    /// In process: copies of the world that play the episodes of each update batch at once, one
+    /// thread each. The files are the same for any number.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=64), requires = "in_process")]
+    pub workers: u16,
     /// Over DDS: record the run as a ROS 2 bag (MCAP) in this new directory.
     #[arg(long, conflicts_with = "in_process")]
     pub record: Option<PathBuf>,

@@ -71,13 +71,14 @@ pub fn run(args: &ViaPointArgs) -> Result<()> {
         )?;
         let mut heldout_task = ViaPointTask::new(ViaPointConfig::default(), algorithm);
         let (records, heldout) = training::learn_and_evaluate(
-            &mut task,
+            std::slice::from_mut(&mut task),
             &mut heldout_task,
             &mut learner,
             evaluate,
             seed,
             args.episodes,
             bar,
+            |_| (),
             |_, _| {},
         )?;
         write_run(

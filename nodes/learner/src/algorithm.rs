@@ -4,7 +4,7 @@
 use crate::Episodic;
 use crate::config::HirepsConfig;
 use crate::error::Result;
-use crate::hireps::{Decision, HealthReport, Hireps, InitialPolicy};
+use crate::hireps::{Decision, EpisodeDraws, HealthReport, Hireps, InitialPolicy};
 use crate::model_based::{ModelBased, ModelConfig};
 use crate::sample::{EpisodeSample, ProblemShape};
 use serde::{Deserialize, Serialize};
@@ -137,6 +137,41 @@ impl Learner {
             Self::TimeIndexed(l) => l.decide(step, state),
             Self::Episodic(l) => l.decide(step, state),
             Self::ModelBased(l) => l.decide(step, state),
+        }
+    }
+
+    /// Draws the exploration of the next episode ahead, in the order its decisions would draw
+    /// it: episodes played at once with [`Learner::decide_drawn`] then take the decisions that
+    /// [`Learner::decide`] would take playing them one after another. The policy must not be
+    /// updated between the draw and the episode's decisions.
+    pub fn draw_episode(&mut self) -> EpisodeDraws {
+        match self {
+            Self::TimeIndexed(l) => l.draw_episode(),
+            Self::Episodic(l) => l.draw_episode(),
+            Self::ModelBased(l) => l.draw_episode(),
+        }
+    }
+
+    /// The decision of step `step` in `state` from the episode's `draws`.
+    pub fn decide_drawn(
+        &self,
+        step: usize,
+        state: &[f64],
+        draws: &mut EpisodeDraws,
+    ) -> Result<Decision> {
+        match self {
+            Self::TimeIndexed(l) => l.decide_drawn(step, state, draws),
+            Self::Episodic(l) => l.decide_drawn(step, state, draws),
+            Self::ModelBased(l) => l.decide_drawn(step, state, draws),
+        }
+    }
+
+    /// Episodes still to be recorded before the next update; the policy is fixed until then.
+    pub fn episodes_until_update(&self) -> usize {
+        match self {
+            Self::TimeIndexed(l) => l.episodes_until_update(),
+            Self::Episodic(l) => l.inner().episodes_until_update(),
+            Self::ModelBased(l) => l.inner().episodes_until_update(),
         }
     }
 

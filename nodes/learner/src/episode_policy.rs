@@ -1,8 +1,10 @@
-//! The learners as the episode loop's [`Policy`], in process.
+//! The learners as the episode loop's [`Policy`] and [`BatchPolicy`], in process.
 
-use episode_loop::{EpisodeError, Policy};
+use episode_loop::{BatchPolicy, EpisodeError, Policy};
 
-use crate::{Decision, EpisodeSample, Episodic, HealthReport, Hireps, Learner, LearnerError};
+use crate::{
+    Decision, EpisodeDraws, EpisodeSample, Episodic, HealthReport, Hireps, Learner, LearnerError,
+};
 
 /// A learner's refusal ends the run (rather than only its episode): see
 /// [`EpisodeError::invalidates_episode_only`].
@@ -42,5 +44,31 @@ impl Policy for Learner {
 
     fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
         Ok(Learner::record(self, episode)?)
+    }
+}
+
+/// Any learner of the set, playing the episodes of a batch at once.
+impl BatchPolicy for Learner {
+    type Draws = EpisodeDraws;
+
+    fn draw_episode(&mut self) -> EpisodeDraws {
+        Learner::draw_episode(self)
+    }
+
+    fn decide_drawn(
+        &self,
+        k: usize,
+        state: &[f64],
+        draws: &mut EpisodeDraws,
+    ) -> Result<Decision, EpisodeError> {
+        Ok(Learner::decide_drawn(self, k, state, draws)?)
+    }
+
+    fn record(&mut self, episode: EpisodeSample) -> Result<Option<HealthReport>, EpisodeError> {
+        Ok(Learner::record(self, episode)?)
+    }
+
+    fn episodes_until_update(&self) -> usize {
+        Learner::episodes_until_update(self)
     }
 }

@@ -8,7 +8,7 @@
 
 use crate::config::HirepsConfig;
 use crate::error::{LearnerError, Result};
-use crate::hireps::{Decision, HealthReport, Hireps, InitialPolicy};
+use crate::hireps::{Decision, EpisodeDraws, HealthReport, Hireps, InitialPolicy};
 use crate::sample::{EpisodeSample, ProblemShape};
 use serde::{Deserialize, Serialize};
 
@@ -95,6 +95,27 @@ impl Episodic {
             self.drawn = Some(self.inner.decide(0, state)?);
         }
         self.primitive(step, self.drawn.as_ref(), "episodic decision")
+    }
+
+    /// Draws the exploration of the next episode ahead ([`Hireps::draw_episode`] of the
+    /// concatenated task).
+    pub fn draw_episode(&mut self) -> EpisodeDraws {
+        self.inner.draw_episode()
+    }
+
+    /// [`Episodic::decide`] from numbers drawn ahead: at step 0 the decision over all K
+    /// primitives, kept in `draws`; at step k its k-th slice.
+    pub fn decide_drawn(
+        &self,
+        step: usize,
+        state: &[f64],
+        draws: &mut EpisodeDraws,
+    ) -> Result<Decision> {
+        self.shape.check_query(step, state)?;
+        if step == 0 {
+            draws.episode_decision = Some(self.inner.decide_drawn(0, state, draws)?);
+        }
+        self.primitive(step, draws.episode_decision.as_ref(), "episodic decision")
     }
 
     /// The mean policy's decision for step `step`: at step 0 the inner learner's greedy

@@ -92,6 +92,11 @@ impl Gaussian {
     /// A sample around `mean` (same covariance).
     pub fn sample_around<R: Rng + ?Sized>(&self, mean: &[f64], rng: &mut R) -> DVector<f64> {
         let z = DVector::from_fn(self.dim(), |_, _| rng.sample::<f64, _>(StandardNormal));
+        self.transform_around(mean, &z)
+    }
+
+    /// `mean + L z`: the sample around `mean` that the standard normals `z` give.
+    pub fn transform_around(&self, mean: &[f64], z: &DVector<f64>) -> DVector<f64> {
         DVector::from_column_slice(mean) + &self.cholesky * z
     }
 

@@ -8,7 +8,7 @@ use crate::gaussian::{
     Gaussian, effective_sample_size, floor_covariance, log_sum_exp, normalised,
     weighted_linear_regression, weighted_mean_covariance,
 };
-use crate::policy::{Gating, OptionPolicy, StepPolicy, linear_mean};
+use crate::policy::{DecisionDraw, Gating, OptionPolicy, StepPolicy, linear_mean};
 use crate::sample::{EpisodeSample, ProblemShape};
 // The learner's modules take the decision and the report from here.
 pub(crate) use episode_loop::{Decision, HealthReport};
@@ -101,6 +101,16 @@ impl InitialPolicy {
                 .map(|_| covariance.as_slice().to_vec()),
         })
     }
+}
+
+/// One episode's exploration drawn ahead ([`Hireps::draw_episode`]): the random numbers of its
+/// K decisions, in the order the episode's decisions would draw them, so that episodes of one
+/// batch played at once take the decisions they would take played one after another.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeDraws {
+    decisions: Vec<DecisionDraw>,
+    /// The episodic learner's decision over all K primitives, made at step 0.
+    pub(crate) episode_decision: Option<Decision>,
 }
 
 /// The report of an update that kept the old policy, and why.
@@ -306,6 +316,43 @@ impl Hireps {
             option,
             omega: omega.as_slice().to_vec(),
         })
+    }
+
+    /// Draws the exploration of the next episode ahead, from the generator [`Hireps::decide`]
+    /// draws from: its K decisions then need no `&mut self` ([`Hireps::decide_drawn`]).
+    pub fn draw_episode(&mut self) -> EpisodeDraws {
+        let omega_dim = self.shape.omega_dim;
+        EpisodeDraws {
+            decisions: (0..self.shape.steps)
+                .map(|_| DecisionDraw::new(&mut self.rng, omega_dim))
+                .collect(),
+            episode_decision: None,
+        }
+    }
+
+    /// The decision of step `step` in `state` that `draws` gives: [`Hireps::decide`]'s, had the
+    /// episode drawn its numbers then.
+    pub fn decide_drawn(
+        &self,
+        step: usize,
+        state: &[f64],
+        draws: &EpisodeDraws,
+    ) -> Result<Decision> {
+        self.shape.check_query(step, state)?;
+        let draw = draws.decisions.get(step).ok_or(LearnerError::OutOfOrder {
+            what: "decision without its drawn numbers",
+            step,
+        })?;
+        let (option, omega) = self.policies[step].sample_with(state, draw);
+        Ok(Decision {
+            option,
+            omega: omega.as_slice().to_vec(),
+        })
+    }
+
+    /// Episodes still to be recorded before the next update; the policy is fixed until then.
+    pub fn episodes_until_update(&self) -> usize {
+        self.config.episodes_per_iteration - self.batch.len()
     }
 
     /// The most likely option's mean parameters: the policy without exploration.

@@ -57,7 +57,7 @@ pub use checkpoint::{CHECKPOINT_FORMAT, CHECKPOINT_VERSION, CheckpointError};
 pub use config::{HirepsConfig, KappaMode, ReuseWeighting};
 pub use episodic::Episodic;
 pub use error::{LearnerError, Result};
-pub use hireps::{Hireps, InitialPolicy};
+pub use hireps::{EpisodeDraws, Hireps, InitialPolicy};
 pub use model_based::{FinalReward, ModelBased, ModelConfig, NearestTargetReward};
 // The protocol types the learner shares with the episode loop, under their old names here.
 pub use episode_loop::{Decision, EpisodeSample, HealthReport, ModelHealth, ProblemShape};

@@ -23,7 +23,7 @@
 use crate::config::HirepsConfig;
 use crate::error::{LearnerError, Result};
 use crate::gp::{GaussianProcess, Hyperparameters};
-use crate::hireps::{Decision, HealthReport, Hireps, InitialPolicy};
+use crate::hireps::{Decision, EpisodeDraws, HealthReport, Hireps, InitialPolicy};
 use crate::policy::StepPolicy;
 use crate::sample::{EpisodeSample, ProblemShape};
 use episode_loop::ModelHealth;
@@ -284,6 +284,21 @@ impl ModelBased {
     /// Samples (o, omega) for step `step` in `state` ([`Hireps::decide`]).
     pub fn decide(&mut self, step: usize, state: &[f64]) -> Result<Decision> {
         self.learner.decide(step, state)
+    }
+
+    /// Draws the exploration of the next real episode ahead ([`Hireps::draw_episode`]).
+    pub fn draw_episode(&mut self) -> EpisodeDraws {
+        self.learner.draw_episode()
+    }
+
+    /// [`ModelBased::decide`] from numbers drawn ahead ([`Hireps::decide_drawn`]).
+    pub fn decide_drawn(
+        &self,
+        step: usize,
+        state: &[f64],
+        draws: &EpisodeDraws,
+    ) -> Result<Decision> {
+        self.learner.decide_drawn(step, state, draws)
     }
 
     /// Adds one real episode; after `episodes_per_iteration` of them the models are refitted,

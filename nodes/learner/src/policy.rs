@@ -5,6 +5,7 @@ use crate::error::{Result, expect_len};
 use crate::gaussian::{Gaussian, log_sum_exp};
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 /// Gaussian gating: pi(o|s) proportional to p(o) N(s | mu_o, Sigma_o).
@@ -155,21 +156,48 @@ pub struct StepPolicy {
     pub options: Vec<OptionPolicy>,
 }
 
+/// The random numbers of one decision, drawn ahead of it: a uniform that picks the option and
+/// the standard normals of its omega, in the order [`StepPolicy::sample`] draws them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecisionDraw {
+    uniform: f64,
+    normals: DVector<f64>,
+}
+
+impl DecisionDraw {
+    /// Draws the numbers of one decision over `omega_dim` parameters from `rng`.
+    pub fn new<R: Rng + ?Sized>(rng: &mut R, omega_dim: usize) -> Self {
+        let uniform = rng.random();
+        let normals = DVector::from_fn(omega_dim, |_, _| rng.sample::<f64, _>(StandardNormal));
+        Self { uniform, normals }
+    }
+}
+
 impl StepPolicy {
     /// Samples (o, omega) from pi(o|s) pi(omega|s,o).
     pub fn sample<R: Rng + ?Sized>(&self, state: &[f64], rng: &mut R) -> (usize, DVector<f64>) {
+        let omega_dim = self.options[0].covariance().nrows();
+        self.sample_with(state, &DecisionDraw::new(rng, omega_dim))
+    }
+
+    /// The (o, omega) that `draw` gives in `state`: [`StepPolicy::sample`] with its random
+    /// numbers drawn ahead.
+    pub fn sample_with(&self, state: &[f64], draw: &DecisionDraw) -> (usize, DVector<f64>) {
         let resp = self.gating.responsibilities(state);
-        let u: f64 = rng.random();
         let mut acc = 0.0;
         let mut option = resp.len() - 1;
         for (o, r) in resp.iter().enumerate() {
             acc += r;
-            if u < acc {
+            if draw.uniform < acc {
                 option = o;
                 break;
             }
         }
-        (option, self.options[option].sample(state, rng))
+        let chosen = &self.options[option];
+        let omega = chosen
+            .noise
+            .transform_around(chosen.mean(state).as_slice(), &draw.normals);
+        (option, omega)
     }
 
     /// The most likely option's mean: the policy without exploration.

@@ -1,7 +1,8 @@
 //! The learners as the episode loop's `Policy`: every algorithm trains through
-//! `episode_loop::train` on a toy task, reporting its updates, and a refusal ends the run.
+//! `episode_loop::train` on a toy task, reporting its updates, and a refusal ends the run; and
+//! as its `BatchPolicy`, with the same episodes for any number of workers.
 
-use episode_loop::{Policy, Task, TaskError, Transition, train};
+use episode_loop::{Policy, Task, TaskError, Transition, train, train_batched};
 use learner::{
     Algorithm, HirepsConfig, InitialPolicy, Learner, LearnerError, ModelConfig, ProblemShape,
 };
@@ -119,4 +120,27 @@ fn a_learner_refusal_ends_the_run() {
     };
     assert_eq!(error.to_string(), format!("learner: {expected}"));
     assert_eq!(refused.to_string(), error.to_string());
+}
+
+#[test]
+fn every_learner_plays_the_same_episodes_on_any_number_of_workers() {
+    for algorithm in [
+        Algorithm::TimeIndexed,
+        Algorithm::Episodic,
+        Algorithm::ModelBased,
+    ] {
+        let sequential = train(&mut line(), &mut learner(algorithm), 7, 35, |_, _| {}).unwrap();
+        assert!(sequential.records.iter().any(|r| r.update.is_some()));
+        for workers in [1, 2, 4] {
+            let mut tasks: Vec<Line> = (0..workers).map(|_| line()).collect();
+            let mut batched = learner(algorithm);
+            let log = train_batched(&mut tasks, &mut batched, 7, 35, |_| (), |_, _| {}).unwrap();
+            let text = |log: &episode_loop::TrainingLog| format!("{:?}", log.records);
+            assert_eq!(
+                text(&log),
+                text(&sequential),
+                "{algorithm}, {workers} workers"
+            );
+        }
+    }
 }

@@ -59,6 +59,18 @@ pub fn play_episode(
     policy: &mut dyn Policy,
     rng: &mut ChaCha8Rng,
 ) -> Result<EpisodeSample, EpisodeError> {
+    play_deciding(task, &mut |k, state| policy.decide(k, state), rng)
+}
+
+/// One step's decision in a state, as [`play_deciding`] asks for it.
+pub(crate) type Decide<'a> = dyn FnMut(usize, &[f64]) -> Result<Decision, EpisodeError> + 'a;
+
+/// [`play_episode`] with the decisions taken by `decide`.
+pub(crate) fn play_deciding(
+    task: &mut dyn Task,
+    decide: &mut Decide<'_>,
+    rng: &mut ChaCha8Rng,
+) -> Result<EpisodeSample, EpisodeError> {
     let shape = task.shape();
     let mut state = task.reset(rng).map_err(|error| EpisodeError::Task {
         step: usize::MAX,
@@ -66,7 +78,7 @@ pub fn play_episode(
     })?;
     let mut sample = EpisodeSample::with_capacity(shape.steps);
     for k in 0..shape.steps {
-        let decision = policy.decide(k, &state)?;
+        let decision = decide(k, &state)?;
         let transition = task
             .step(k, &decision.omega)
             .map_err(|error| EpisodeError::Task { step: k, error })?;

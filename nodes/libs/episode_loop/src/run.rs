@@ -85,50 +85,105 @@ pub fn train_from<T: Task>(
     policy: &mut dyn Policy,
     seed: u64,
     episodes: u64,
-    mut progress: Progress,
+    progress: Progress,
     mut on_episode: impl FnMut(&T, Outcome<'_>),
 ) -> Result<TrainingLog, EpisodeError> {
-    let mut log = TrainingLog {
-        records: Vec::with_capacity(episodes.saturating_sub(progress.valid) as usize),
-        invalid: Vec::new(),
-    };
-    while progress.valid < episodes {
-        let episode = progress.next_episode;
+    let mut ledger = Ledger::new(episodes, progress);
+    while !ledger.done() {
+        let episode = ledger.progress.next_episode;
         let mut rng = episode_rng(seed, episode);
         task.begin_episode(episode);
-        progress.next_episode += 1;
-        match play_episode(task, policy, &mut rng) {
+        ledger.progress.next_episode += 1;
+        let outcome = play_episode(task, policy, &mut rng);
+        let seen: &T = task;
+        ledger.take(
+            episode,
+            outcome,
+            |s| policy.record(s),
+            seen,
+            &mut on_episode,
+        )?;
+    }
+    Ok(ledger.log)
+}
+
+/// A run's account of its attempts: where it stands and what it has logged, towards `episodes`
+/// valid episodes.
+pub(crate) struct Ledger {
+    episodes: u64,
+    pub(crate) progress: Progress,
+    pub(crate) log: TrainingLog,
+}
+
+impl Ledger {
+    /// A run of `episodes` valid episodes, continuing from `progress`.
+    pub(crate) fn new(episodes: u64, progress: Progress) -> Self {
+        let log = TrainingLog {
+            records: Vec::with_capacity(episodes.saturating_sub(progress.valid) as usize),
+            invalid: Vec::new(),
+        };
+        Self {
+            episodes,
+            progress,
+            log,
+        }
+    }
+
+    /// Whether enough episodes were valid.
+    pub(crate) fn done(&self) -> bool {
+        self.progress.valid >= self.episodes
+    }
+
+    /// Valid episodes still missing.
+    pub(crate) fn missing(&self) -> u64 {
+        self.episodes.saturating_sub(self.progress.valid)
+    }
+
+    /// Hands on the outcome of attempted episode `episode`: a valid one to `record` (the
+    /// learner) and the log, an invalid one to the log alone, counting both; `on_episode` then
+    /// sees it with `seen` (the task, or what was kept of it). A learner's refusal ends the run,
+    /// and so do invalid episodes once they outnumber the run's episodes (and 10): the world is
+    /// then broken.
+    pub(crate) fn take<S>(
+        &mut self,
+        episode: u64,
+        outcome: Result<EpisodeSample, EpisodeError>,
+        record: impl FnOnce(EpisodeSample) -> Result<Option<HealthReport>, EpisodeError>,
+        seen: &S,
+        on_episode: &mut impl FnMut(&S, Outcome<'_>),
+    ) -> Result<(), EpisodeError> {
+        match outcome {
             Ok(sample) => {
-                let update = policy.record(sample.clone())?;
+                let update = record(sample.clone())?;
                 let record = EpisodeRecord {
                     episode,
                     sample,
                     update,
                 };
-                progress.valid += 1;
-                on_episode(task, Outcome::Valid(&record));
-                log.records.push(record);
+                self.progress.valid += 1;
+                on_episode(seen, Outcome::Valid(&record));
+                self.log.records.push(record);
             }
             Err(e) if e.invalidates_episode_only() => {
                 let invalid = InvalidEpisode {
                     episode,
                     reason: e.to_string(),
                 };
-                progress.invalid += 1;
-                on_episode(task, Outcome::Invalid(&invalid));
-                log.invalid.push(invalid);
-                if progress.invalid > episodes.max(10) {
+                self.progress.invalid += 1;
+                on_episode(seen, Outcome::Invalid(&invalid));
+                self.log.invalid.push(invalid);
+                if self.progress.invalid > self.episodes.max(10) {
                     return Err(e);
                 }
             }
             Err(other) => return Err(other),
         }
+        Ok(())
     }
-    Ok(log)
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use rand::Rng;
     use rand_chacha::ChaCha8Rng;
 
@@ -137,14 +192,14 @@ mod tests {
 
     /// Two steps on a line: the start is drawn, omega moves the point; episodes listed in
     /// `failing` lose their second step.
-    struct Line {
+    pub(crate) struct Line {
         position: f64,
         episode: u64,
         failing: Vec<u64>,
     }
 
     impl Line {
-        fn failing(failing: Vec<u64>) -> Self {
+        pub(crate) fn failing(failing: Vec<u64>) -> Self {
             Self {
                 position: 0.0,
                 episode: 0,
@@ -220,7 +275,7 @@ mod tests {
         }
     }
 
-    fn indices(log: &TrainingLog) -> (Vec<u64>, Vec<u64>) {
+    pub(crate) fn indices(log: &TrainingLog) -> (Vec<u64>, Vec<u64>) {
         (
             log.records.iter().map(|r| r.episode).collect(),
             log.invalid.iter().map(|i| i.episode).collect(),
