@@ -96,12 +96,17 @@ where
         for task in tasks.iter_mut() {
             let (queue, played) = (&queue, &played);
             scope.spawn(move || {
-                // A poisoned lock means another worker panicked; the scope re-raises that.
-                while let Some((episode, mut draws)) = queue
-                    .lock()
-                    .unwrap_or_else(PoisonError::into_inner)
-                    .pop_front()
-                {
+                loop {
+                    // Its own statement, so the queue's lock is released before the episode
+                    // (a `while let` would hold it through the loop's body). A poisoned lock
+                    // means another worker panicked; the scope re-raises that.
+                    let job = queue
+                        .lock()
+                        .unwrap_or_else(PoisonError::into_inner)
+                        .pop_front();
+                    let Some((episode, mut draws)) = job else {
+                        break;
+                    };
                     task.begin_episode(episode);
                     let mut rng = episode_rng(seed, episode);
                     let mut decide =
@@ -267,6 +272,59 @@ mod tests {
             let log = batched(workers, vec![], 10);
             assert_eq!(log.records, sequential.records, "{workers} workers");
         }
+    }
+
+    /// A [`Line`] whose reset waits (up to 5 s) until another copy is inside an episode too.
+    struct Meeting {
+        line: Line,
+        inside: std::sync::Arc<(Mutex<usize>, std::sync::Condvar)>,
+        met: bool,
+    }
+
+    impl Task for Meeting {
+        fn shape(&self) -> crate::ProblemShape {
+            self.line.shape()
+        }
+
+        fn reset(&mut self, rng: &mut ChaCha8Rng) -> Result<Vec<f64>, crate::TaskError> {
+            let (count, changed) = &*self.inside;
+            let mut inside = count.lock().unwrap();
+            *inside += 1;
+            changed.notify_all();
+            let timeout = std::time::Duration::from_secs(5);
+            let (inside, _) = changed
+                .wait_timeout_while(inside, timeout, |n| *n < 2)
+                .unwrap();
+            self.met |= *inside >= 2;
+            self.line.reset(rng)
+        }
+
+        fn step(&mut self, k: usize, omega: &[f64]) -> Result<crate::Transition, crate::TaskError> {
+            self.line.step(k, omega)
+        }
+
+        fn final_reward(&self, final_state: &[f64]) -> f64 {
+            self.line.final_reward(final_state)
+        }
+    }
+
+    #[test]
+    fn two_workers_play_two_episodes_at_the_same_time() {
+        let inside = std::sync::Arc::new((Mutex::new(0), std::sync::Condvar::new()));
+        let mut tasks: Vec<Meeting> = (0..2)
+            .map(|_| Meeting {
+                line: Line::failing(vec![]),
+                inside: inside.clone(),
+                met: false,
+            })
+            .collect();
+        let started = std::time::Instant::now();
+        train_batched(&mut tasks, &mut Searcher::new(), 9, 2, |_| (), |_, _| {}).unwrap();
+        assert!(
+            tasks.iter().all(|t| t.met),
+            "the episodes ran one after the other"
+        );
+        assert!(started.elapsed().as_secs() < 5);
     }
 
     #[test]
