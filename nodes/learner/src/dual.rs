@@ -49,9 +49,9 @@ pub struct DualProblem {
     pub epsilon: f64,
     /// Entropy bound kappa per step (absolute nats).
     pub kappa: Vec<f64>,
-    /// log q_k(i) per block: the sample distribution the KL bound is taken against, each summing
-    /// to one (importance weights of reused episodes). `None`: uniform, q_k(i) = 1 / N.
-    log_sample_weights: Option<Vec<Vec<f64>>>,
+    /// log q(i): the sample distribution every block's KL bound is taken against, summing to
+    /// one (importance weights of reused episodes). `None`: uniform, q(i) = 1 / N.
+    log_sample_weights: Option<Vec<f64>>,
 }
 
 /// The weights the dual's solution defines.
@@ -119,10 +119,11 @@ impl DualProblem {
     }
 
     /// The same problem with the KL bounds taken against a weighted sample distribution:
-    /// `log_weights[k][i]` = log q_k(i), one vector of N per block, each a normalised
-    /// distribution. Then `log(Z_k / N)` becomes `log sum_i q_k(i) u_{k,i}`.
-    pub fn with_sample_weights(mut self, log_weights: Vec<Vec<f64>>) -> Self {
-        debug_assert_eq!(log_weights.len(), self.blocks());
+    /// `log_weights[i]` = log q(i), N values of a normalised distribution, the same for every
+    /// block (a distribution per block could not meet the feature matching between steps at
+    /// w = q). Then `log(Z_k / N)` becomes `log sum_i q(i) u_{k,i}`.
+    pub fn with_sample_weights(mut self, log_weights: Vec<f64>) -> Self {
+        debug_assert_eq!(log_weights.len(), self.samples);
         self.log_sample_weights = Some(log_weights);
         self
     }
@@ -207,7 +208,7 @@ impl DualProblem {
             let v_next = next.map_or(0.0, |v| v[i]);
             scaled_advantage[i] = (reward[i] + v_next - values[k][i]) * inverse_eta;
         }
-        let log_q = self.log_sample_weights.as_ref().map(|w| w[k].as_slice());
+        let log_q = self.log_sample_weights.as_deref();
         let shifted = |i: usize| scaled_advantage[i] + log_q.map_or(0.0, |q| q[i]);
         let max = (0..n).map(shifted).fold(f64::NEG_INFINITY, f64::max);
         let mut marginal: Vec<f64> = (0..n).map(|i| (shifted(i) - max).exp()).collect();

@@ -2,8 +2,6 @@
 
 use crate::error::{LearnerError, Result};
 use nalgebra::{DMatrix, DVector};
-use rand::Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 const LN_2PI: f64 = 1.837_877_066_409_345_5;
@@ -87,12 +85,6 @@ impl Gaussian {
     /// log N(x | mean_override, covariance): the same covariance around another mean.
     pub fn log_density_around(&self, x: &[f64], mean: &[f64]) -> f64 {
         log_density_with(&self.cholesky, self.log_normaliser, x, mean)
-    }
-
-    /// A sample around `mean` (same covariance).
-    pub fn sample_around<R: Rng + ?Sized>(&self, mean: &[f64], rng: &mut R) -> DVector<f64> {
-        let z = DVector::from_fn(self.dim(), |_, _| rng.sample::<f64, _>(StandardNormal));
-        self.transform_around(mean, &z)
     }
 
     /// `mean + L z`: the sample around `mean` that the standard normals `z` give.

@@ -399,13 +399,11 @@ impl Hireps {
         Some(shaped.collect())
     }
 
-    /// log q(i) of the window's samples (in `collect`'s order) for the dual, the same for every
-    /// block, with `reuse_weighting: importance` and episodes of older policies in the window;
-    /// else `None`. Episode i's ratio is prod_k pi_k(omega_k|s_k) / pi_k^drew(omega_k|s_k), the
-    /// ratio of its whole path (which weights every step's marginal correctly, and keeps the
-    /// blocks' feature matching consistent at w = q), truncated at sqrt(N) times its mean and
-    /// normalised.
-    fn importance_log_weights(&self, samples: &[EpisodeSample]) -> Option<Vec<Vec<f64>>> {
+    /// log q(i) of the window's samples (in `collect`'s order) for the dual, with
+    /// `reuse_weighting: importance` and episodes of older policies in the window; else `None`.
+    /// Episode i's ratio is prod_k pi_k(omega_k|s_k) / pi_k^drew(omega_k|s_k), the ratio of its
+    /// whole path (which weights every step's marginal correctly), clipped at 1 and normalised.
+    fn importance_log_weights(&self, samples: &[EpisodeSample]) -> Option<Vec<f64>> {
         if self.config.reuse_weighting != ReuseWeighting::Importance || self.window.len() < 2 {
             return None;
         }
@@ -424,9 +422,7 @@ impl Hireps {
             .collect();
         let truncated: Vec<f64> = log_ratio.iter().map(|r| r.min(0.0)).collect();
         let total = log_sum_exp(&truncated);
-        let log_weights: Vec<f64> = truncated.iter().map(|r| r - total).collect();
-        let blocks = self.shape.steps + usize::from(self.config.final_state_distribution);
-        Some(vec![log_weights; blocks])
+        Some(truncated.iter().map(|r| r - total).collect())
     }
 
     /// Adds one finished episode to the batch; once the batch is full, moves it into the reuse
@@ -464,11 +460,11 @@ impl Hireps {
     }
 
     /// [`Hireps::update`] with the KL bounds taken against the sample distribution
-    /// `sample_weights` (log q_k(i) per block, see [`DualProblem::with_sample_weights`]).
+    /// `sample_weights` (log q(i), see [`DualProblem::with_sample_weights`]).
     fn update_weighted(
         &mut self,
         samples: &[EpisodeSample],
-        sample_weights: Option<Vec<Vec<f64>>>,
+        sample_weights: Option<Vec<f64>>,
     ) -> HealthReport {
         let n = samples.len();
         if n < 2 {
@@ -903,10 +899,8 @@ mod tests {
     fn importance_weights_keep_the_current_batch_whole_and_discount_older_episodes() {
         let (learner, samples) = learner_with_a_full_window();
         assert_eq!(samples.len(), 30);
-        let blocks = learner.importance_log_weights(&samples).unwrap();
-        assert_eq!(blocks.len(), 2, "one distribution per step");
-        assert_eq!(blocks[0], blocks[1], "the path's ratio serves every step");
-        let weights: Vec<f64> = blocks[0].iter().map(|l| l.exp()).collect();
+        let log_weights = learner.importance_log_weights(&samples).unwrap();
+        let weights: Vec<f64> = log_weights.iter().map(|l| l.exp()).collect();
         let total: f64 = weights.iter().sum();
         assert!((total - 1.0).abs() < 1e-12, "weights sum to {total}");
         // The current policy drew the last 10: ratio 1, the cap, so they weigh alike and most.

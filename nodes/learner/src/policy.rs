@@ -122,9 +122,10 @@ impl OptionPolicy {
             .log_density_around(omega, self.mean(state).as_slice())
     }
 
-    /// Draws omega ~ pi(omega | s, o).
-    pub fn sample<R: Rng + ?Sized>(&self, state: &[f64], rng: &mut R) -> DVector<f64> {
-        self.noise.sample_around(self.mean(state).as_slice(), rng)
+    /// The omega ~ pi(omega | s, o) that the standard normals `normals` give.
+    pub fn sample_with(&self, state: &[f64], normals: &DVector<f64>) -> DVector<f64> {
+        self.noise
+            .transform_around(self.mean(state).as_slice(), normals)
     }
 
     /// Entropy of the exploration noise (nats).
@@ -193,11 +194,10 @@ impl StepPolicy {
                 break;
             }
         }
-        let chosen = &self.options[option];
-        let omega = chosen
-            .noise
-            .transform_around(chosen.mean(state).as_slice(), &draw.normals);
-        (option, omega)
+        (
+            option,
+            self.options[option].sample_with(state, &draw.normals),
+        )
     }
 
     /// The most likely option's mean: the policy without exploration.

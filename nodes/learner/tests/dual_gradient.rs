@@ -59,18 +59,14 @@ fn random_point(problem: &DualProblem, seed: u64) -> Vec<f64> {
     x
 }
 
-/// Random normalised log sample weights, one distribution per block of `problem`.
-fn random_sample_weights(problem: &DualProblem, blocks: usize, seed: u64) -> Vec<Vec<f64>> {
+/// Random normalised log sample weights of `problem`'s samples.
+fn random_sample_weights(problem: &DualProblem, seed: u64) -> Vec<f64> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    (0..blocks)
-        .map(|_| {
-            let raw: Vec<f64> = (0..problem.samples)
-                .map(|_| rng.random::<f64>() + 0.01)
-                .collect();
-            let total: f64 = raw.iter().sum();
-            raw.iter().map(|w| (w / total).ln()).collect()
-        })
-        .collect()
+    let raw: Vec<f64> = (0..problem.samples)
+        .map(|_| rng.random::<f64>() + 0.01)
+        .collect();
+    let total: f64 = raw.iter().sum();
+    raw.iter().map(|w| (w / total).ln()).collect()
 }
 
 fn check_gradient(steps: usize) {
@@ -78,8 +74,7 @@ fn check_gradient(steps: usize) {
         let mut problem = random_problem(steps, 40, seed, final_state);
         if seed >= 4 {
             // The last two draws take their KL bounds against weighted samples.
-            let blocks = steps + usize::from(final_state);
-            let weights = random_sample_weights(&problem, blocks, seed);
+            let weights = random_sample_weights(&problem, seed);
             problem = problem.with_sample_weights(weights);
         }
         let x = random_point(&problem, 100 + seed);
@@ -141,8 +136,7 @@ fn solved_dual_meets_constraints() {
 fn uniform_sample_weights_give_the_unweighted_dual() {
     for final_state in [false, true] {
         let problem = random_problem(3, 50, 21, final_state);
-        let blocks = 3 + usize::from(final_state);
-        let uniform = vec![vec![-(50f64).ln(); 50]; blocks];
+        let uniform = vec![-(50f64).ln(); 50];
         let weighted = problem.clone().with_sample_weights(uniform);
         let x = random_point(&problem, 22);
         let (g, grad) = problem.value_and_gradient(&x);
@@ -161,14 +155,11 @@ fn uniform_sample_weights_give_the_unweighted_dual() {
 #[test]
 fn a_weighted_dual_meets_its_bound_against_the_weighted_samples() {
     let problem = random_problem(3, 200, 11, false);
-    let weights = random_sample_weights(&problem, 3, 12);
+    let mut weights = random_sample_weights(&problem, 12);
     // A sample of weight ~0 may not be given weight by the new distribution either.
-    let mut weights = weights;
-    let total: f64 = weights[0][1..].iter().map(|l| l.exp()).sum();
-    for block in &mut weights {
-        block[0] = -700.0;
-        block[1..].iter_mut().for_each(|l| *l -= total.ln());
-    }
+    let total: f64 = weights[1..].iter().map(|l| l.exp()).sum();
+    weights[0] = -700.0;
+    weights[1..].iter_mut().for_each(|l| *l -= total.ln());
     let problem = problem.with_sample_weights(weights);
     let solution = learner::dual::solve(&problem, 1000, None);
     assert!(solution.value.is_finite(), "{}", solution.message);
